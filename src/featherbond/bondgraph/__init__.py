@@ -1,0 +1,59 @@
+"""featherbond's generic bond-graph engine. It knows nothing of UAVs.
+
+Build a :class:`BondGraph` from elements, assign causality and derive the explicit
+equations with :func:`derive`, compile them with :func:`compile_model`, then
+:func:`simulate` or :func:`linearize`.
+"""
+
+from .causality import Causality, assign_causality
+from .elements import (
+    GY,
+    MGY,
+    MSe,
+    MSf,
+    MTF,
+    TF,
+    C,
+    De,
+    Df,
+    Element,
+    I,
+    One,
+    R,
+    Se,
+    Sf,
+    Zero,
+    make_element,
+)
+from .compile import CompiledModel, compile_model
+from .equations import EquationSystem, derive
+from .errors import (
+    AlgebraicLoopError,
+    BondGraphError,
+    CausalityConflictError,
+    ConnectionError_,
+    DerivativeCausalityError,
+    DuplicateNameError,
+    ExpressionError,
+    ModelFileError,
+    ModelValidationError,
+    ParameterError,
+    SimulationError,
+    UnconnectedPortError,
+    UnknownElementError,
+)
+from .graph import BondGraph, flatten
+from .linearize import LinearModel, finite_difference_jacobians, linearize
+from .simulate import SOLVERS, EnergyAudit, SimulationResult, Solver, energy_audit, register_solver, simulate
+
+__all__ = [
+    "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df", "Element", "I", "One", "R",
+    "Se", "Sf", "Zero", "make_element", "BondGraph", "flatten", "Causality",
+    "assign_causality", "EquationSystem", "derive", "AlgebraicLoopError", "BondGraphError",
+    "CausalityConflictError", "ConnectionError_", "DerivativeCausalityError",
+    "DuplicateNameError", "ExpressionError", "ModelFileError", "ModelValidationError",
+    "ParameterError", "SimulationError", "UnconnectedPortError", "UnknownElementError",
+    "CompiledModel", "compile_model", "LinearModel", "linearize", "finite_difference_jacobians",
+    "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",
+    "simulate",
+]

@@ -1,0 +1,209 @@
+"""Causality assignment: the Sequential Causality Assignment Procedure (SCAP).
+
+Order, as in 20-SIM and Karnopp, Margolis & Rosenberg:
+
+1. fixed-causality ports (sources and sensors), each followed by propagation through
+   the constraint elements (junctions, TF/MTF, GY/MGY);
+2. storage elements (I, C) in their preferred integral causality, with propagation; a
+   storage element whose causality was already forced the other way is in *derivative
+   causality* (dependent storage) and is recorded;
+3. resistors (R) not yet assigned, in resistance causality, with propagation: such a
+   choice signals a possible *algebraic loop*, recorded;
+4. any bond still free (loops of junctions and two-ports), chosen arbitrarily.
+
+A conflict (a fixed port forced against its nature, or a junction with two effort
+inputs) raises :class:`~featherbond.bondgraph.errors.CausalityConflictError` naming the
+elements and bonds.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+from .elements import TWO_PORTS
+from .errors import CausalityConflictError
+from .graph import FlatModel
+
+TAIL, HEAD = 0, 1
+
+
+@dataclass
+class Causality:
+    """The causal strokes of a flattened model.
+
+    Attributes
+    ----------
+    effort_end : list of int
+        Per bond: ``TAIL`` (0) if the tail element imposes the effort, ``HEAD`` (1) if
+        the head element does.
+    derivative : list of str
+        Storage elements in derivative causality (dependent storage).
+    arbitrary : list of str
+        Elements (R) or bonds whose causality was chosen arbitrarily in steps 3-4: the
+        places where algebraic loops can arise.
+    origin : list of str
+        Per bond, the element whose assignment decided it.
+    """
+
+    effort_end: list[int]
+    derivative: list[str] = field(default_factory=list)
+    arbitrary: list[str] = field(default_factory=list)
+    origin: list[str] = field(default_factory=list)
+
+    def imposes_effort(self, flat: FlatModel, path: str, bond: int) -> bool:
+        """Whether element ``path`` imposes the effort on ``bond``."""
+        b = flat.bonds[bond]
+        end = TAIL if b.tail[0] == path else HEAD
+        return self.effort_end[bond] == end
+
+
+def _end_of(flat: FlatModel, path: str, bond: int) -> int:
+    b = flat.bonds[bond]
+    return TAIL if b.tail[0] == path else HEAD
+
+
+def assign_causality(flat: FlatModel) -> Causality:
+    """Assign causality to every bond of ``flat`` by SCAP.
+
+    Returns
+    -------
+    Causality
+    """
+    nb = len(flat.bonds)
+    cause: list[int | None] = [None] * nb
+    origin = [""] * nb
+    elems = flat.elements
+
+    def other(bond: int, path: str) -> str:
+        b = flat.bonds[bond]
+        return b.head[0] if b.tail[0] == path else b.tail[0]
+
+    def set_imposes(path: str, bond: int, imposes: bool, by: str, queue: deque[str]) -> None:
+        end = _end_of(flat, path, bond)
+        want = end if imposes else 1 - end
+        cur = cause[bond]
+        if cur is None:
+            cause[bond] = want
+            origin[bond] = by
+            queue.append(flat.bonds[bond].tail[0])
+            queue.append(flat.bonds[bond].head[0])
+            return
+        if cur != want:
+            bname = flat.bonds[bond].name
+            raise CausalityConflictError(
+                f"causality conflict on bond {bname}: {by} requires that {path} "
+                f"{'imposes' if imposes else 'receives'} its effort, but {origin[bond]} "
+                f"already decided the opposite",
+                elements=sorted({path, by, origin[bond], other(bond, path)}), bonds=[bname])
+
+    def imp(path: str, bond: int) -> bool | None:
+        c = cause[bond]
+        if c is None:
+            return None
+        return c == _end_of(flat, path, bond)
+
+    def propagate(queue: deque[str]) -> None:
+        while queue:
+            path = queue.popleft()
+            fe = elems[path]
+            kind = fe.kind
+            ports = fe.ports
+            if kind == "0":  # receives effort on exactly one bond
+                states = [imp(path, b) for b in ports]
+                receivers = [b for b, s in zip(ports, states, strict=True) if s is False]
+                free = [b for b, s in zip(ports, states, strict=True) if s is None]
+                if len(receivers) > 1:
+                    names = [flat.bonds[b].name for b in receivers]
+                    raise CausalityConflictError(
+                        f"0-junction {path} receives an effort from more than one bond "
+                        f"({', '.join(names)}): efforts imposed by "
+                        f"{', '.join(sorted({other(b, path) for b in receivers}))}",
+                        elements=[path] + [other(b, path) for b in receivers], bonds=names)
+                if len(receivers) == 1:
+                    for b in free:
+                        set_imposes(path, b, True, path, queue)
+                elif len(free) == 1:
+                    set_imposes(path, free[0], False, path, queue)
+                elif len(free) == 0 and ports:
+                    raise CausalityConflictError(
+                        f"0-junction {path} receives no effort: every bond takes its effort "
+                        f"from it (e.g. only flow sources and inertias around it)",
+                        elements=[path] + [other(b, path) for b in ports],
+                        bonds=[flat.bonds[b].name for b in ports])
+            elif kind == "1":  # imposes effort on exactly one bond
+                states = [imp(path, b) for b in ports]
+                givers = [b for b, s in zip(ports, states, strict=True) if s is True]
+                free = [b for b, s in zip(ports, states, strict=True) if s is None]
+                if len(givers) > 1:
+                    names = [flat.bonds[b].name for b in givers]
+                    raise CausalityConflictError(
+                        f"1-junction {path} receives its flow from more than one bond "
+                        f"({', '.join(names)}): flows imposed by "
+                        f"{', '.join(sorted({other(b, path) for b in givers}))}",
+                        elements=[path] + [other(b, path) for b in givers], bonds=names)
+                if len(givers) == 1:
+                    for b in free:
+                        set_imposes(path, b, False, path, queue)
+                elif len(free) == 1:
+                    set_imposes(path, free[0], True, path, queue)
+                elif len(free) == 0 and ports:
+                    raise CausalityConflictError(
+                        f"1-junction {path} receives no flow: every bond imposes an effort "
+                        f"on it (e.g. only effort sources and compliances around it)",
+                        elements=[path] + [other(b, path) for b in ports],
+                        bonds=[flat.bonds[b].name for b in ports])
+            elif kind in TWO_PORTS:
+                a, b = ports
+                sa, sb = imp(path, a), imp(path, b)
+                same = kind in ("GY", "MGY")
+                if sa is not None and sb is None:
+                    set_imposes(path, b, sa if same else not sa, path, queue)
+                elif sb is not None and sa is None:
+                    set_imposes(path, a, sb if same else not sb, path, queue)
+                elif sa is not None and sb is not None and ((sa == sb) != same):
+                    raise CausalityConflictError(
+                        f"{kind} {path}: its two bonds got incompatible causalities "
+                        f"({flat.bonds[a].name}, {flat.bonds[b].name})",
+                        elements=[path], bonds=[flat.bonds[a].name, flat.bonds[b].name])
+
+    fixed = {"Se": True, "MSe": True, "Df": True, "Sf": False, "MSf": False, "De": False}
+    # 1. sources and sensors
+    for path, fe in elems.items():
+        if fe.kind in fixed:
+            q: deque[str] = deque()
+            set_imposes(path, fe.ports[0], fixed[fe.kind], path, q)
+            propagate(q)
+    # 2. storage, preferred integral causality
+    derivative: list[str] = []
+    for path, fe in elems.items():
+        if fe.kind in ("I", "C"):
+            want = fe.kind == "C"  # C imposes effort, I imposes flow
+            s = imp(path, fe.ports[0])
+            if s is None:
+                q = deque()
+                set_imposes(path, fe.ports[0], want, path, q)
+                propagate(q)
+    for path, fe in elems.items():
+        if fe.kind in ("I", "C"):
+            if imp(path, fe.ports[0]) != (fe.kind == "C"):
+                derivative.append(path)
+    # 3. resistors
+    arbitrary: list[str] = []
+    for path, fe in elems.items():
+        if fe.kind == "R" and imp(path, fe.ports[0]) is None:
+            el = fe.element
+            resist = not (el.law is None and el.law_f is not None)
+            q = deque()
+            set_imposes(path, fe.ports[0], resist, path, q)
+            propagate(q)
+            arbitrary.append(path)
+    # 4. whatever is left
+    for i, c in enumerate(cause):
+        if c is None:
+            b = flat.bonds[i]
+            q = deque()
+            set_imposes(b.tail[0], i, True, f"arbitrary choice on bond {b.name}", q)
+            propagate(q)
+            arbitrary.append(b.name)
+    return Causality([int(c) for c in cause if c is not None], derivative, arbitrary, origin)

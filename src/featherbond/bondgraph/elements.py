@@ -1,0 +1,207 @@
+"""Bond-graph elements: their laws, units, sign conventions and causal constraints.
+
+Sign convention (for every element)
+-----------------------------------
+Each port has a *standard orientation* of its bond's half-arrow: **into** the element for
+I, C, R, junctions, sensors and port 1 of TF/MTF/GY/MGY; **out of** the element for
+sources and port 2 of the two-ports. A bond drawn the other way has its *flow* negated in
+the element's law (``f_port = sigma * f_bond``, ``sigma = -1``); efforts are never negated.
+With standard orientation, ``e * f`` is the power flowing into I, C, R and out of sources.
+
+Causality is recorded per bond by which end *imposes the effort*. The constraints are:
+
+======  ==========================================================
+Se      imposes effort                       (fixed)
+Sf      imposes flow                         (fixed)
+De      effort sensor: imposes flow 0        (fixed)
+Df      flow sensor: imposes effort 0        (fixed)
+I       integral: imposes flow (preferred); derivative: imposes effort
+C       integral: imposes effort (preferred); derivative: imposes flow
+R       either (resistance: imposes effort; conductance: imposes flow)
+TF/MTF  imposes effort on exactly one of its two ports
+GY/MGY  imposes effort on both ports or on neither
+0       receives effort on exactly one bond, imposes it on the others
+1       imposes effort on exactly one bond (the one whose flow it receives)
+======  ==========================================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from .errors import ParameterError
+from .expr import Expr, parse
+
+# Kinds of element
+SOURCES = ("Se", "Sf", "MSe", "MSf")
+SENSORS = ("De", "Df")
+STORAGE = ("I", "C")
+TWO_PORTS = ("TF", "MTF", "GY", "MGY")
+JUNCTIONS = ("0", "1")
+ALL_KINDS = SOURCES + SENSORS + STORAGE + ("R",) + TWO_PORTS + JUNCTIONS
+
+
+@dataclass
+class Element:
+    """Base of every element.
+
+    Parameters
+    ----------
+    name : str
+        Local name, unique in its component; no dots.
+    params : dict
+        Parameter name -> number or expression text (names of component parameters,
+        signals, states ``X.p``/``X.q``, port variables ``X.e``/``X.f`` and ``t``).
+    """
+
+    name: str
+    kind: str = field(init=False, default="?")
+    params: dict[str, Any] = field(default_factory=dict)
+    #: For modulated sources: the name of an external input (``None`` when ``value`` given).
+    input: str | None = None
+    #: Initial value of the element's state (I: momentum p, C: displacement q).
+    initial: float = 0.0
+    #: Nonlinear law (expression) overriding the linear default; see each element.
+    law: str | None = None
+    #: Second law for R: ``law`` is e(f), ``law_f`` is f(e).
+    law_f: str | None = None
+    #: Free-form description, shown in drawings and docs.
+    doc: str = ""
+
+    #: parameters that must be positive (checked at compile time)
+    positive: tuple[str, ...] = field(init=False, default=())
+    nonnegative: tuple[str, ...] = field(init=False, default=())
+    units: dict[str, str] = field(init=False, default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name or "." in self.name:
+            raise ParameterError(f"element name {self.name!r} must be a non-empty name without dots")
+        for key, val in list(self.params.items()):
+            if isinstance(val, (int, float)) and not isinstance(val, bool):
+                if not math.isfinite(float(val)):
+                    raise ParameterError(
+                        f"{self.name}.{key} = {val!r} is not finite",
+                        parameter=f"{self.name}.{key}", elements=[self.name])
+
+    # -- ports -------------------------------------------------------------------------
+    @property
+    def n_ports(self) -> int | None:
+        """Number of ports: 1, 2, or ``None`` for junctions (any number)."""
+        if self.kind in JUNCTIONS:
+            return None
+        if self.kind in TWO_PORTS:
+            return 2
+        return 1
+
+    def param_exprs(self) -> dict[str, Expr]:
+        """Parsed parameter expressions."""
+        return {k: parse(v, where=f"{self.name}.{k}") for k, v in self.params.items()}
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"type": self.kind}
+        d.update(self.params)
+        if self.input is not None:
+            d["input"] = self.input
+        if self.initial:
+            d["initial"] = self.initial
+        if self.law is not None:
+            d["law"] = self.law
+        if self.law_f is not None:
+            d["law_f"] = self.law_f
+        if self.doc:
+            d["doc"] = self.doc
+        return d
+
+
+def _one(kind: str, pname: str | None, unit: str = "", positive: bool = False,
+         nonneg: bool = False, doc: str = "") -> type[Element]:
+    """Make a one-parameter element class."""
+
+    def __init__(self: Element, name: str, value: Any = None, *, input: str | None = None,
+                 initial: float = 0.0, law: str | None = None, law_f: str | None = None,
+                 doc: str = "", **kw: Any) -> None:
+        params: dict[str, Any] = {}
+        if pname is not None:
+            if value is None:
+                value = kw.pop(pname, None)
+            if value is None and law is None and kind not in ("MSe", "MSf"):
+                raise ParameterError(f"{kind} element {name!r} needs {pname!r}",
+                                     parameter=f"{name}.{pname}", elements=[name])
+            if value is not None:
+                params[pname] = value
+        if kw:
+            extra = ", ".join(sorted(kw))
+            raise ParameterError(f"{kind} element {name!r}: unknown parameter(s) {extra}",
+                                 parameter=f"{name}.{sorted(kw)[0]}", elements=[name])
+        Element.__init__(self, name=name, params=params, input=input, initial=initial,
+                         law=law, law_f=law_f, doc=doc)
+        self.kind = kind
+        if kind in ("MSe", "MSf") and value is None and input is None:
+            self.input = name
+        self.positive = (pname,) if (positive and pname) else ()
+        self.nonnegative = (pname,) if (nonneg and pname) else ()
+        self.units = {pname: unit} if pname else {}
+
+    cls = type(kind if kind not in JUNCTIONS else ("Zero" if kind == "0" else "One"),
+               (Element,), {"__init__": __init__, "__doc__": doc})
+    return cls
+
+
+Se = _one("Se", "effort", doc="""Effort source: ``e = effort`` (a number or an expression of
+``t`` and signals). Standard bond orientation: out of the source.""")
+Sf = _one("Sf", "flow", doc="""Flow source: ``f = flow``. Standard orientation: out of the
+source.""")
+MSe = _one("MSe", "effort", doc="""Modulated effort source. Either ``effort=expr`` (of ``t``
+and any signal) or ``input=name``: a named external input of the model (the default when
+neither is given is an input named after the element).""")
+MSf = _one("MSf", "flow", doc="""Modulated flow source; see :class:`MSe`.""")
+I = _one("I", "inertance", unit="kg | kg m^2 | H", positive=True, doc="""Inertia.
+State p (momentum); ``dp/dt = e``, ``f = p / inertance`` (or ``f = law`` in ``p``).""")
+C = _one("C", "capacitance", unit="m/N | rad/(N m) | F", positive=True, doc="""Compliance.
+State q (displacement); ``dq/dt = f``, ``e = q / capacitance`` (or ``e = law`` in ``q``).""")
+R = _one("R", "resistance", unit="N s/m | N m s | ohm", nonneg=True, doc="""Resistor.
+``e = resistance * f``; nonlinear: ``law`` gives e in terms of ``f`` and ``law_f`` gives f
+in terms of ``e``; a nonlinear R supports only the causalities whose law is given.""")
+TF = _one("TF", "ratio", doc="""Transformer: ``e1 = ratio * e2``, ``f2 = ratio * f1``.""")
+MTF = _one("MTF", "modulus", doc="""Modulated transformer: ``e1 = m * e2``, ``f2 = m * f1``
+with ``m`` any expression of states, signals and ``t`` (e.g. ``l*cos(theta)``).""")
+GY = _one("GY", "ratio", doc="""Gyrator: ``e1 = ratio * f2``, ``e2 = ratio * f1``.""")
+MGY = _one("MGY", "modulus", doc="""Modulated gyrator: ``e1 = m * f2``, ``e2 = m * f1``.""")
+Zero = _one("0", None, doc="""0-junction: common effort, ``sum(sigma_i f_i) = 0``.""")
+One = _one("1", None, doc="""1-junction: common flow, ``sum(sigma_i e_i) = 0``.""")
+De = _one("De", None, doc="""Effort sensor: draws no flow; its effort is the signal ``X.e``.""")
+Df = _one("Df", None, doc="""Flow sensor: imposes no effort; its flow is the signal ``X.f``.""")
+
+ELEMENT_TYPES: dict[str, type[Element]] = {
+    "Se": Se, "Sf": Sf, "MSe": MSe, "MSf": MSf, "I": I, "C": C, "R": R, "TF": TF,
+    "MTF": MTF, "GY": GY, "MGY": MGY, "0": Zero, "1": One, "De": De, "Df": Df,
+}
+
+#: The main parameter of each kind (``None`` when it has none).
+MAIN_PARAM: dict[str, str | None] = {
+    "Se": "effort", "Sf": "flow", "MSe": "effort", "MSf": "flow", "I": "inertance",
+    "C": "capacitance", "R": "resistance", "TF": "ratio", "MTF": "modulus", "GY": "ratio",
+    "MGY": "modulus", "0": None, "1": None, "De": None, "Df": None,
+}
+
+
+def make_element(kind: str, name: str, **kw: Any) -> Element:
+    """Build an element by its kind (``"I"``, ``"0"``, ``"MTF"`` ...)."""
+    try:
+        cls = ELEMENT_TYPES[kind]
+    except KeyError:
+        raise ParameterError(
+            f"element {name!r}: unknown element type {kind!r}; known: {', '.join(ALL_KINDS)}",
+            parameter=f"{name}.type", elements=[name]) from None
+    return cls(name, **kw)
+
+
+def standard_into(kind: str, port: int) -> bool:
+    """Whether the standard orientation of ``port`` of ``kind`` points into the element."""
+    if kind in SOURCES:
+        return False
+    if kind in TWO_PORTS:
+        return port == 0
+    return True

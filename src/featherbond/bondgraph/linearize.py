@@ -1,0 +1,189 @@
+"""Exact linearization ``dx' = A dx + B du``, ``dy = C dx + D du`` at an operating point.
+
+Derivatives come from CasADi's automatic differentiation of the derived equations: they
+are exact, not finite differences.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .compile import CompiledModel
+from .errors import UnknownElementError
+
+
+@dataclass
+class LinearModel:
+    """A linear state-space model with named states, inputs and outputs."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: list[str]
+    inputs: list[str]
+    outputs: list[str]
+    name: str = "linearized"
+    x0: np.ndarray | None = None
+    u0: np.ndarray | None = None
+
+    @property
+    def shapes(self) -> dict[str, tuple[int, int]]:
+        return {k: getattr(self, k).shape for k in "ABCD"}
+
+    def select(self, inputs: Sequence[str] | None = None,
+               outputs: Sequence[str] | None = None) -> LinearModel:
+        """The sub-model from some inputs to some outputs (same states)."""
+
+        def idx(want: Sequence[str] | None, have: list[str], what: str) -> list[int]:
+            if want is None:
+                return list(range(len(have)))
+            out = []
+            for w in want:
+                if w not in have:
+                    raise UnknownElementError(f"linear model has no {what} {w!r}")
+                out.append(have.index(w))
+            return out
+
+        iu = idx(inputs, self.inputs, "input")
+        iy = idx(outputs, self.outputs, "output")
+        return LinearModel(self.A, self.B[:, iu], self.C[iy, :], self.D[np.ix_(iy, iu)],
+                           self.states, [self.inputs[i] for i in iu],
+                           [self.outputs[i] for i in iy], self.name, self.x0, self.u0)
+
+    def poles(self) -> np.ndarray:
+        """Eigenvalues of A."""
+        return np.linalg.eigvals(self.A) if self.A.size else np.zeros(0, complex)
+
+    def zeros(self) -> np.ndarray:
+        """Invariant zeros (square systems): the finite generalized eigenvalues of the
+        Rosenbrock pencil ``[[A, B], [C, D]] - s [[I, 0], [0, 0]]``."""
+        import scipy.linalg as sl
+
+        n, m = self.B.shape
+        p = self.C.shape[0]
+        if m != p:
+            raise ValueError(f"zeros need a square system; this one is {p}x{m}: use select()")
+        M = np.block([[self.A, self.B], [self.C, self.D]])
+        N = np.zeros_like(M)
+        N[:n, :n] = np.eye(n)
+        w = sl.eigvals(M, N)
+        return w[np.isfinite(w) & (np.abs(w) < 1e12)]
+
+    def pole_counts(self, tol: float = 1e-8) -> dict[str, int]:
+        """Counts of poles at the origin, in the open right half plane and the left."""
+        lam = self.poles()
+        scale = max(1.0, float(np.max(np.abs(lam)))) if lam.size else 1.0
+        origin = np.abs(lam) <= tol * scale
+        rhp = (lam.real > tol * scale) & ~origin
+        return {"origin": int(origin.sum()), "rhp": int(rhp.sum()),
+                "lhp": int((~origin & ~rhp).sum()), "total": int(lam.size)}
+
+    def to_control(self) -> Any:
+        """A python-control ``StateSpace`` with the signal names."""
+        import control
+
+        return control.ss(self.A, self.B, self.C, self.D, states=list(self.states),
+                          inputs=list(self.inputs), outputs=list(self.outputs),
+                          name=self.name)
+
+    def step_response(self, t: Any, input: int | str = 0, output: int | str = 0) -> Any:
+        """Step response (python-control ``TimeResponseData``) from one input to one output."""
+        import control
+
+        sub = self.select([self.inputs[input] if isinstance(input, int) else input],
+                          [self.outputs[output] if isinstance(output, int) else output])
+        return control.step_response(sub.to_control(), T=np.asarray(t))
+
+    def bode(self, omega: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Magnitude and phase (rad) of the SISO frequency response at ``omega`` rad/s."""
+        if self.B.shape[1] != 1 or self.C.shape[0] != 1:
+            raise ValueError("bode needs a SISO model: use select()")
+        w = np.asarray(omega, dtype=float)
+        n = self.A.shape[0]
+        h = np.array([(self.C @ np.linalg.solve(1j * wi * np.eye(n) - self.A, self.B)
+                       + self.D)[0, 0] for wi in w])
+        return np.abs(h), np.angle(h)
+
+    def save_npz(self, path: str) -> None:
+        """Save A, B, C, D and the names (``.npz``)."""
+        np.savez(path, A=self.A, B=self.B, C=self.C, D=self.D,
+                 states=np.array(self.states), inputs=np.array(self.inputs),
+                 outputs=np.array(self.outputs))
+
+    def save_mat(self, path: str) -> None:
+        """Save A, B, C, D and the names for MATLAB (``.mat``)."""
+        from scipy.io import savemat
+
+        savemat(path, {"A": self.A, "B": self.B, "C": self.C, "D": self.D,
+                       "states": np.array(self.states, dtype=object),
+                       "inputs": np.array(self.inputs, dtype=object),
+                       "outputs": np.array(self.outputs, dtype=object)})
+
+    @classmethod
+    def load_npz(cls, path: str) -> LinearModel:
+        d = np.load(path, allow_pickle=False)
+        return cls(d["A"], d["B"], d["C"], d["D"], [str(s) for s in d["states"]],
+                   [str(s) for s in d["inputs"]], [str(s) for s in d["outputs"]])
+
+
+def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 0.0,
+              inputs: Sequence[str] | None = None,
+              outputs: Sequence[str] | None = None) -> LinearModel:
+    """Linearize ``model`` at ``(x0, u0, t0)`` with exact (AD) derivatives.
+
+    Parameters
+    ----------
+    model : CompiledModel
+    x0 : array or mapping, optional
+        Operating point (default: the initial states). A mapping sets states by name.
+    u0 : array or mapping, optional
+        Input values at the operating point (default zero).
+    inputs, outputs : sequences of names, optional
+        Keep only these (default: all).
+    """
+    s = model.system
+    xv = s.x0.copy()
+    if isinstance(x0, Mapping):
+        for k, v in x0.items():
+            xv[model.state_index(k)] = float(v)
+    elif x0 is not None:
+        xv = np.asarray(x0, dtype=float).reshape(s.n_states)
+    uv = model._u(u0)
+    args = (xv, uv, t0, model.param_values)
+    A = np.asarray(ca.densify(model.jac_x(*args)), dtype=float).reshape(s.n_states, s.n_states)
+    B = np.asarray(ca.densify(model.jac_u(*args)), dtype=float).reshape(s.n_states,
+                                                                        len(s.inputs))
+    cfun = ca.Function("C", [s.x, s.u, s.t, s.p], [ca.jacobian(s.y, s.x), ca.jacobian(s.y, s.u)])
+    Cm, Dm = cfun(*args)
+    C = np.asarray(ca.densify(Cm), dtype=float).reshape(len(s.outputs), s.n_states)
+    D = np.asarray(ca.densify(Dm), dtype=float).reshape(len(s.outputs), len(s.inputs))
+    lin = LinearModel(A, B, C, D, list(s.states), list(s.inputs), list(s.outputs), s.name,
+                      xv, uv)
+    if inputs is not None or outputs is not None:
+        lin = lin.select(inputs, outputs)
+    return lin
+
+
+def finite_difference_jacobians(model: CompiledModel, x0: Any, u0: Any = None, t0: float = 0.0,
+                                h: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """Central finite-difference A and B, to check :func:`linearize` against."""
+    xv = np.asarray(x0, dtype=float)
+    uv = model._u(u0)
+    n, m = xv.size, uv.size
+    A = np.zeros((n, n))
+    B = np.zeros((n, m))
+    for j in range(n):
+        dx = np.zeros(n)
+        dx[j] = h * max(1.0, abs(xv[j]))
+        A[:, j] = (model.rhs(xv + dx, uv, t0) - model.rhs(xv - dx, uv, t0)) / (2 * dx[j])
+    for j in range(m):
+        du = np.zeros(m)
+        du[j] = h * max(1.0, abs(uv[j]))
+        B[:, j] = (model.rhs(xv, uv + du, t0) - model.rhs(xv, uv - du, t0)) / (2 * du[j])
+    return A, B

@@ -1,0 +1,523 @@
+"""Simulation: solvers by name, inputs, and results that carry a status.
+
+Solvers
+-------
+========== ===================================================================
+``bdf``     CVODES variable-order BDF with Newton iteration and an exact sparse
+            Jacobian (CasADi AD, sparse LU ``csparse``). Stiff. The default.
+``adams``   CVODES Adams-Moulton with functional iteration. Non-stiff.
+``rk45``    SciPy's Dormand-Prince RK45 on the compiled right-hand side. Non-stiff.
+``radau``   SciPy's Radau IIA with the exact Jacobian. Stiff.
+``lsoda``   SciPy's LSODA (automatic stiffness switching).
+========== ===================================================================
+
+A solver never raises on numerical failure: the result has ``status`` (0 finished,
+-1 solver failure, 1 diverged past ``max_abs``), a ``message`` saying where and why,
+``t_stop``, and the data computed up to then.
+
+Inputs
+------
+``inputs`` maps input names to a number, an expression of ``t`` (``"25*if_else(t>1,1,0)"``,
+exact), or any callable ``u(t)`` (e.g. a gust), sampled every ``input_dt`` and linearly
+interpolated. Inputs not given are zero.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .compile import CompiledModel
+from .errors import ParameterError, SimulationError, UnknownElementError
+from .expr import casadi_backend, parse
+
+
+# ---------------------------------------------------------------------------------------
+@dataclass
+class SimulationResult:
+    """The outcome of :func:`simulate`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+    y : ndarray, shape (n_states, n_t)
+        States (SciPy's naming); ``x`` is an alias.
+    outputs : ndarray, shape (n_outputs, n_t)
+    u : ndarray, shape (n_inputs, n_t)
+        The inputs as applied.
+    status : int
+        0 finished, -1 solver failure, 1 diverged.
+    message : str
+    t_stop : float
+        Last time reached with valid data.
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    outputs: np.ndarray
+    u: np.ndarray
+    state_names: list[str]
+    output_names: list[str]
+    input_names: list[str]
+    status: int
+    message: str
+    method: str
+    model: CompiledModel | None = field(default=None, repr=False)
+    wall_time: float = 0.0
+    stats: dict[str, Any] = field(default_factory=dict)
+    quadratures: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.y
+
+    @property
+    def t_stop(self) -> float:
+        return float(self.t[-1]) if self.t.size else float("nan")
+
+    def raise_for_status(self) -> None:
+        """Raise :class:`SimulationError` if the run did not finish."""
+        if not self.success:
+            raise SimulationError(self.message)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Any signal by name: a state, output, input, ``e:BOND``, ``f:BOND``, ``P:BOND``."""
+        if name in self.output_names:
+            return self.outputs[self.output_names.index(name)]
+        if name in self.state_names:
+            return self.y[self.state_names.index(name)]
+        if name in self.input_names:
+            return self.u[self.input_names.index(name)]
+        if name[:2] in ("e:", "f:", "P:") and self.model is not None:
+            e, f = self.bond_signals()
+            names = self.model.system.bond_names
+            if name[2:] in names:
+                i = names.index(name[2:])
+                return {"e": e[i], "f": f[i], "P": e[i] * f[i]}[name[0]]
+        raise UnknownElementError(f"no signal {name!r} in this result")
+
+    def bond_signals(self) -> tuple[np.ndarray, np.ndarray]:
+        """Efforts and flows of every bond over time, shape (n_bonds, n_t) each."""
+        if self.model is None:
+            raise SimulationError("this result does not keep its model")
+        if "_bonds" not in self.stats:
+            fn = self.model.bond_function().map(self.t.size)
+            e, f = fn(self.y, self.u, self.t[None, :], self.model.param_values)
+            self.stats["_bonds"] = (np.asarray(e), np.asarray(f))
+        return self.stats["_bonds"]
+
+    def bond_power(self) -> dict[str, np.ndarray]:
+        """Power ``e * f`` on every bond (positive along its half-arrow)."""
+        e, f = self.bond_signals()
+        assert self.model is not None
+        return {n: e[i] * f[i] for i, n in enumerate(self.model.system.bond_names)}
+
+    def to_pandas(self) -> Any:
+        """A DataFrame indexed by time with a column per state, output and input."""
+        import pandas as pd
+
+        data: dict[str, np.ndarray] = {}
+        for names, arr in ((self.state_names, self.y), (self.output_names, self.outputs),
+                           (self.input_names, self.u)):
+            for i, n in enumerate(names):
+                data.setdefault(n, arr[i])
+        df = pd.DataFrame(data, index=pd.Index(self.t, name="t"))
+        df.attrs.update(status=self.status, message=self.message, method=self.method)
+        return df
+
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset`` with one variable per signal and the status as attributes."""
+        import xarray as xr
+
+        return xr.Dataset.from_dataframe(self.to_pandas()).assign_attrs(
+            status=self.status, message=self.message, method=self.method)
+
+    def to_csv(self, path: str) -> None:
+        """Write every signal as CSV (the first line comments status and message)."""
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(f"# status={self.status} method={self.method} message={self.message}\n")
+            self.to_pandas().to_csv(fh)
+
+
+# ---------------------------------------------------------------------------------------
+class Solver:
+    """Base class of featherbond's solvers.
+
+    Rules a new solver follows:
+
+    1. Register it with :func:`register_solver` under a short lower-case name.
+    2. ``run(problem)`` integrates ``problem`` (a :class:`Problem`) over its output grid
+       and returns ``(t, x, status, message, stats)`` with ``x`` of shape
+       ``(n_states, len(t))``: the data it computed, also on failure.
+    3. It never raises on numerical failure: ``status`` is -1 and ``message`` says when
+       and why; ``t`` then stops at the last good output time.
+    4. It honours ``rtol``, ``atol`` (scalar) and ``max_steps`` of the problem.
+    """
+
+    name = "abstract"
+    stiff = False
+
+    def run(self, problem: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
+        raise NotImplementedError
+
+
+SOLVERS: dict[str, type[Solver]] = {}
+
+
+def register_solver(cls: type[Solver]) -> type[Solver]:
+    """Class decorator: make a solver available by its ``name``."""
+    SOLVERS[cls.name] = cls
+    return cls
+
+
+@dataclass
+class Problem:
+    """What a solver integrates: ``x' = ode(x, t, p)`` in CasADi form, on a grid."""
+
+    x: Any
+    t: Any
+    p: Any
+    ode: Any
+    p_value: np.ndarray
+    x0: np.ndarray
+    t_grid: np.ndarray  # output times, t_grid[0] = t0
+    rtol: float
+    atol: float
+    max_steps: int
+    quad: Any = None
+
+
+_TFAIL = re.compile(r"[Aa]t t\s*=\s*([-+0-9.eE]+)")
+
+
+@register_solver
+class CvodesBDF(Solver):
+    """CVODES BDF (stiff) through CasADi, exact sparse AD Jacobian, sparse LU."""
+
+    name = "bdf"
+    stiff = True
+    options: dict[str, Any] = {"linear_multistep_method": "bdf",
+                               "nonlinear_solver_iteration": "newton",
+                               "linear_solver": "csparse"}
+
+    def _integrator(self, pb: Problem, grid: np.ndarray) -> ca.Function:
+        dae = {"x": pb.x, "t": pb.t, "p": pb.p, "ode": pb.ode}
+        if pb.quad is not None:
+            dae["quad"] = pb.quad
+        opts = dict(self.options, reltol=pb.rtol, abstol=pb.atol, max_num_steps=pb.max_steps)
+        return ca.integrator("sim", "cvodes", dae, float(pb.t_grid[0]), list(grid), opts)
+
+    def _call(self, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
+        F = self._integrator(pb, pb.t_grid[1:k + 1])
+        r = F(x0=pb.x0, p=pb.p_value)
+        x = np.asarray(r["xf"])
+        q = np.asarray(r["qf"]) if pb.quad is not None else None
+        return x, q
+
+    def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
+        n = len(pb.t_grid) - 1
+        x0 = pb.x0.reshape(-1, 1)
+        q0 = None
+        stats: dict[str, Any] = {}
+        if n == 0:
+            return pb.t_grid, x0, 0, "nothing to integrate", stats
+        try:
+            x, q = self._call(pb, n)
+            full = np.hstack([x0, x])
+            if q is not None:
+                stats["quad"] = np.hstack([np.zeros((q.shape[0], 1)), q])
+            return pb.t_grid, full, 0, "finished", stats
+        except RuntimeError as exc:
+            text = str(exc)
+            reason = text.strip().splitlines()[-1] if text.strip() else "unknown failure"
+            m = _TFAIL.search(text)
+            t_fail = float(m.group(1)) if m else None
+        # keep what can be computed: the output times before the failure
+        good = int(np.searchsorted(pb.t_grid, t_fail, side="left")) - 1 if t_fail is not None \
+            else n // 2
+        good = min(max(good, 0), n - 1)
+        while good > 0:
+            try:
+                x, q = self._call(pb, good)
+                break
+            except RuntimeError:
+                good //= 2
+        where = f"t = {t_fail:.6g}" if t_fail is not None else "unknown time"
+        msg = f"{self.name}: solver failed at {where}: {reason}"
+        if good == 0:
+            if pb.quad is not None:
+                stats["quad"] = np.zeros((pb.quad.numel(), 1))
+            return pb.t_grid[:1], x0, -1, msg, stats
+        if q0 is None and pb.quad is not None and q is not None:
+            stats["quad"] = np.hstack([np.zeros((q.shape[0], 1)), q])
+        return pb.t_grid[:good + 1], np.hstack([x0, x]), -1, msg, stats
+
+
+@register_solver
+class CvodesAdams(CvodesBDF):
+    """CVODES Adams-Moulton with functional iteration (non-stiff)."""
+
+    name = "adams"
+    stiff = False
+    options = {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+
+
+class _ScipySolver(Solver):
+    scipy_method = "RK45"
+
+    def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
+        from scipy.integrate import solve_ivp
+
+        f = ca.Function("f", [pb.t, pb.x, pb.p], [pb.ode])
+        jac = ca.Function("j", [pb.t, pb.x, pb.p], [ca.jacobian(pb.ode, pb.x)])
+        p = pb.p_value
+
+        def fun(t: float, x: np.ndarray) -> np.ndarray:
+            return np.asarray(f(t, x, p)).ravel()
+
+        kw: dict[str, Any] = {}
+        if self.stiff:
+            kw["jac"] = lambda t, x: np.asarray(jac(t, x, p))
+        sol = solve_ivp(fun, (pb.t_grid[0], pb.t_grid[-1]), pb.x0, method=self.scipy_method,
+                        t_eval=pb.t_grid, rtol=pb.rtol, atol=pb.atol, **kw)
+        status = 0 if sol.status == 0 else -1
+        msg = f"{self.name}: {sol.message}"
+        if status != 0 and sol.t.size:
+            msg = f"{self.name}: solver failed after t = {sol.t[-1]:.6g}: {sol.message}"
+        return sol.t, sol.y, status, msg, {"nfev": sol.nfev}
+
+
+@register_solver
+class ScipyRK45(_ScipySolver):
+    """SciPy RK45 (Dormand-Prince), non-stiff."""
+
+    name = "rk45"
+    scipy_method = "RK45"
+
+
+@register_solver
+class ScipyRadau(_ScipySolver):
+    """SciPy Radau IIA with exact Jacobian, stiff."""
+
+    name = "radau"
+    stiff = True
+    scipy_method = "Radau"
+
+
+@register_solver
+class ScipyLSODA(_ScipySolver):
+    """SciPy LSODA with exact Jacobian."""
+
+    name = "lsoda"
+    stiff = True
+    scipy_method = "LSODA"
+
+
+# ---------------------------------------------------------------------------------------
+InputSpec = float | str | Callable[[np.ndarray], Any]
+
+
+def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | None,
+                      t_grid: np.ndarray, input_dt: float | None) -> Any:
+    """CasADi expression of the input vector as a function of ``model.system.t``."""
+    s = model.system
+    t = s.t
+    given = dict(inputs or {})
+    unknown = [k for k in given if k not in s.inputs]
+    if unknown:
+        raise UnknownElementError(
+            f"{s.name}: no input named {unknown[0]!r}; inputs are: "
+            f"{', '.join(s.inputs[:12]) or 'none'}{' ...' if len(s.inputs) > 12 else ''}")
+    t0, t1 = float(t_grid[0]), float(t_grid[-1])
+    if input_dt is None:
+        input_dt = max((t1 - t0) / 4000.0, 1e-4)
+    samples = np.arange(t0, t1 + 2 * input_dt, input_dt)
+    items = []
+    for name in s.inputs:
+        spec = given.get(name, 0.0)
+        if isinstance(spec, (int, float)) and not isinstance(spec, bool):
+            if not math.isfinite(float(spec)):
+                raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)
+            items.append(ca.SX(float(spec)))
+        elif isinstance(spec, str):
+            ex = parse(spec, where=f"input {name}")
+            bad = [n for n in ex.names if n != "t"]
+            if bad:
+                raise UnknownElementError(f"input {name}: expression may use only t, not "
+                                          f"{bad[0]!r}", elements=[name])
+            items.append(ex.evaluate(lambda _n: t, casadi_backend()))
+        elif callable(spec):
+            vals = np.asarray(spec(samples), dtype=float).reshape(-1)
+            if vals.size == 1:
+                vals = np.full(samples.size, float(vals[0]))
+            if vals.size != samples.size or not np.all(np.isfinite(vals)):
+                raise ParameterError(f"input {name}: the callable must return finite values "
+                                     f"of the shape of t", parameter=name)
+            interp = ca.interpolant(f"u_{len(items)}", "linear", [samples], vals)
+            items.append(interp(t))
+        else:
+            raise ParameterError(f"input {name}: cannot use {type(spec).__name__} as an input",
+                                 parameter=name)
+    return ca.vertcat(*items) if items else ca.SX(0, 1)
+
+
+def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = None,
+             x0: Any = None, inputs: Mapping[str, InputSpec] | None = None,
+             method: str = "bdf", rtol: float = 1e-6, atol: float | Sequence[float] = 1e-9,
+             max_steps: int = 100000, max_abs: float = 1e12, input_dt: float | None = None,
+             params: Mapping[str, float] | None = None, n_out: int = 201,
+             _quad: Any = None) -> SimulationResult:
+    """Integrate ``model`` over ``t_span``.
+
+    Parameters
+    ----------
+    model : CompiledModel
+    t_span : (t0, t1)
+    t_eval : array, optional
+        Output times (default: ``n_out`` evenly spaced).
+    x0 : array or mapping, optional
+        Initial states (default: the elements' initial values). A mapping overrides
+        states by name.
+    inputs : mapping, optional
+        Input name -> number, expression of ``t`` or callable ``u(t)``.
+    method : str
+        A name in :data:`SOLVERS`.
+    rtol, atol : float
+        Tolerances; ``atol`` may be one value per state: the states are then scaled so
+        that each gets its own absolute tolerance.
+    max_abs : float
+        A state larger than this in magnitude ends the run with status 1 (diverged).
+    params : mapping, optional
+        Parameter overrides for this run.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    start = time.perf_counter()
+    if method not in SOLVERS:
+        raise ParameterError(f"unknown method {method!r}; known: {', '.join(SOLVERS)}",
+                             parameter="method")
+    if params:
+        model = model.with_params(params)
+    s = model.system
+    t0, t1 = float(t_span[0]), float(t_span[1])
+    if not t1 > t0:
+        raise ParameterError(f"t_span must increase, got {t_span!r}", parameter="t_span")
+    grid = np.linspace(t0, t1, n_out) if t_eval is None else np.asarray(t_eval, dtype=float)
+    if grid[0] > t0:
+        grid = np.concatenate([[t0], grid])
+    if np.any(np.diff(grid) <= 0):
+        raise ParameterError("t_eval must be strictly increasing", parameter="t_eval")
+    xv = s.x0.copy()
+    if isinstance(x0, Mapping):
+        for k, v in x0.items():
+            xv[model.state_index(k)] = float(v)
+    elif x0 is not None:
+        xv = np.asarray(x0, dtype=float).reshape(s.n_states)
+    uexpr = input_expressions(model, inputs, grid, input_dt)
+    ode = ca.substitute(s.f, s.u, uexpr)
+    quad = ca.substitute(_quad, s.u, uexpr) if _quad is not None else None
+    atol_arr = np.broadcast_to(np.asarray(atol, dtype=float), (s.n_states,))
+    scale = None
+    if atol_arr.size and np.ptp(atol_arr) > 0:
+        ref = float(atol_arr.min())
+        scale = atol_arr / ref
+        xs = ca.SX.sym("xs", s.n_states)
+        ode = ca.substitute(ode, s.x, xs * scale) / scale
+        if quad is not None:
+            quad = ca.substitute(quad, s.x, xs * scale)
+        xsym, xinit, a_scalar = xs, xv / scale, ref
+    else:
+        xsym, xinit, a_scalar = s.x, xv, float(atol_arr[0]) if atol_arr.size else float(atol)
+    pb = Problem(xsym, s.t, s.p, ode, model.param_values, xinit, grid, rtol, a_scalar,
+                 max_steps, quad)
+    solver = SOLVERS[method]()
+    t, x, status, message, stats = solver.run(pb)
+    if scale is not None:
+        x = x * scale[:, None]
+    # divergence: the first time a state leaves the finite, bounded range
+    bad = ~np.isfinite(x) | (np.abs(x) > max_abs)
+    if bad.any():
+        k = int(np.argmax(bad.any(axis=0)))
+        which = s.states[int(np.argmax(bad[:, k]))] if s.n_states else "?"
+        status = 1
+        message = (f"diverged: state {which} left |x| <= {max_abs:g} at t = {t[k]:.6g}; "
+                   f"data kept up to t = {t[max(k - 1, 0)]:.6g}")
+        t, x = t[:max(k, 1)], x[:, :max(k, 1)]
+        if "quad" in stats:
+            stats["quad"] = stats["quad"][:, :max(k, 1)]
+    ufun = ca.Function("u", [s.t], [uexpr]).map(t.size)
+    u = np.asarray(ufun(t[None, :])).reshape(len(s.inputs), t.size)
+    if s.y.numel():
+        gfun = model.g.map(t.size)
+        y = np.asarray(gfun(x, u, t[None, :], model.param_values)).reshape(len(s.outputs),
+                                                                            t.size)
+    else:
+        y = np.zeros((0, t.size))
+    res = SimulationResult(t=t, y=x, outputs=y, u=u, state_names=list(s.states),
+                           output_names=list(s.outputs), input_names=list(s.inputs),
+                           status=status, message=message, method=method, model=model,
+                           wall_time=time.perf_counter() - start, stats=stats)
+    if "quad" in stats:
+        res.quadratures["quad"] = stats.pop("quad")
+    return res
+
+
+# ---------------------------------------------------------------------------------------
+@dataclass
+class EnergyAudit:
+    """Energy balance of a run: ``supplied = stored change + dissipated``.
+
+    All arrays are cumulative from ``t[0]``, in joules.
+    """
+
+    t: np.ndarray
+    supplied: np.ndarray
+    dissipated: np.ndarray
+    stored: np.ndarray
+    status: int
+    message: str
+
+    @property
+    def residual(self) -> np.ndarray:
+        return self.supplied - (self.stored - self.stored[0]) - self.dissipated
+
+    @property
+    def max_relative_residual(self) -> float:
+        scale = max(float(np.max(np.abs(self.supplied))), float(np.max(np.abs(self.stored))),
+                    float(np.max(np.abs(self.dissipated))), 1e-300)
+        return float(np.max(np.abs(self.residual)) / scale)
+
+
+def energy_audit(model: CompiledModel, t_span: Sequence[float], **kw: Any) -> EnergyAudit:
+    """Simulate with the supplied and dissipated energies as exact quadratures.
+
+    ``supplied`` integrates the power delivered by every source, ``dissipated`` the power
+    into every resistor, both from the bond graph's own bond powers; ``stored`` is the sum
+    of the storage energies ``p^2/(2I)`` and ``q^2/(2C)`` (nonlinear storage: the integral
+    of its power). Keyword arguments go to :func:`simulate`.
+    """
+    s = model.system
+    src = sum(s.source_power.values(), ca.SX(0))
+    diss = sum(s.dissipated_power.values(), ca.SX(0))
+    nonlin = [p for k, p in s.storage_power.items() if k not in s.energy]
+    store_q = sum(nonlin, ca.SX(0))
+    quad = ca.vertcat(src, diss, store_q)
+    res = simulate(model, t_span, _quad=quad, **kw)
+    q = res.quadratures["quad"]
+    efun = ca.Function("E", [s.x, s.u, s.t, s.p], [sum(s.energy.values(), ca.SX(0))])
+    e = np.asarray(efun.map(res.t.size)(res.y, res.u, res.t[None, :], model.param_values))
+    stored = e.ravel() + q[2]
+    return EnergyAudit(res.t, q[0], q[1], stored, res.status, res.message)
