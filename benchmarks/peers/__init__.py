@@ -62,17 +62,21 @@ class Timer:
 
     def __init__(self) -> None:
         self.seconds: dict[str, float | None] = {p: None for p in PHASES}
+        self.cpu_seconds: dict[str, float | None] = {p: None for p in PHASES}
         self.notes: list[str] = []
         self._t0 = 0.0
+        self._c0 = 0.0
         self._phase = ""
 
     def start(self, phase: str) -> None:
         self._phase = phase
         emit({"event": "start", "phase": phase})
+        self._c0 = time.process_time()
         self._t0 = time.perf_counter()
 
     def stop(self) -> float:
         dt = time.perf_counter() - self._t0
+        self.cpu_seconds[self._phase] = time.process_time() - self._c0
         self.seconds[self._phase] = dt
         emit({"event": "phase", "phase": self._phase, "seconds": dt})
         return dt
@@ -97,6 +101,7 @@ def result(stack: str, n: int, states: int, timer: Timer, *, status: str = "ok",
         "n": n,
         "states": states,
         "seconds": timer.seconds,
+        "cpu_seconds": timer.cpu_seconds,
         "peak_mib": peak_rss_mib(),
         "status": status,
         "notes": timer.notes,

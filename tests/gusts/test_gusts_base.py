@@ -132,3 +132,10 @@ def test_evaluation_is_pure_in_call_order():
     backwards = np.array([g(ti) for ti in t[::-1]])[::-1]
     np.testing.assert_array_equal(first, backwards)
     np.testing.assert_array_equal(g(t), first)
+
+
+def test_nan_time_gives_nan_for_every_kind_of_gust():
+    t = np.array([0.5, np.nan, 2.0])
+    for g in (StepGust(1.0), RampGust(1.0, 0.0, 1.0), PulseGust(1.0, 0.0, 1.0), ZeroGust()):
+        out = g(t)
+        assert np.isnan(out[1]) and not np.isnan(out[0]) and not np.isnan(out[2])

@@ -77,7 +77,9 @@ def test_one_minus_cosine_default_start_and_hold():
 
 def test_step_gust_values():
     g = StepGust(2.5, t_start=1.0)
-    np.testing.assert_array_equal(g(np.array([-1.0, 0.999, 1.0, 1.001, 1e6])), [0, 0, 2.5, 2.5, 2.5])
+    np.testing.assert_array_equal(
+        g(np.array([-1.0, 0.999, 1.0, 1.001, 1e6])), [0, 0, 2.5, 2.5, 2.5]
+    )
     assert StepGust(-1.0)(0.0) == -1.0
 
 

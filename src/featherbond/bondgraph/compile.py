@@ -112,9 +112,9 @@ class CompiledModel:
     def _u(self, u: Any) -> np.ndarray:
         n = len(self.system.inputs)
         if u is None:
-            return np.zeros(n)
+            return self.system.u0
         if isinstance(u, Mapping):
-            vec = np.zeros(n)
+            vec = self.system.u0
             for k, v in u.items():
                 if k not in self.system.inputs:
                     raise UnknownElementError(f"{self.system.name}: no input {k!r}")

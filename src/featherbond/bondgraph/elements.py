@@ -126,7 +126,7 @@ def _one(kind: str, pname: str | None, unit: str = "", positive: bool = False,
         if pname is not None:
             if value is None:
                 value = kw.pop(pname, None)
-            if value is None and law is None and kind not in ("MSe", "MSf"):
+            if value is None and law is None and law_f is None and kind not in ("MSe", "MSf"):
                 raise ParameterError(f"{kind} element {name!r} needs {pname!r}",
                                      parameter=f"{name}.{pname}", elements=[name])
             if value is not None:

@@ -196,6 +196,12 @@ class EquationSystem:
     storage_power: dict[str, Any]
     loops: list[list[str]] = field(default_factory=list)
     graph: BondGraph | None = None
+    input_nominal: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def u0(self) -> np.ndarray:
+        """Nominal input vector (declared defaults; zero otherwise)."""
+        return np.array([self.input_nominal.get(n, 0.0) for n in self.inputs], dtype=float)
 
     @property
     def states(self) -> list[str]:
@@ -297,11 +303,18 @@ class _Derivation:
                 self.states[full] = S.sym(f"x_{full}")
                 self.state_info.append(StateInfo(f"x_{full}", full, "x", init))
                 self.integrators.append((sc, iname))
+        self.input_nominal: dict[str, float] = {}
+        for sc in scopes:
+            for iname, default in sc.graph.inputs.items():
+                full = sc.full(iname)
+                self.inputs[full] = S.sym(full)
+                self.input_nominal[full] = default
         for fe in flat.elements.values():
             if fe.kind in ("MSe", "MSf") and fe.element.input is not None:
                 full = fe.scope.full(fe.element.input)
                 if full not in self.inputs:
                     self.inputs[full] = S.sym(full)
+                    self.input_nominal[full] = 0.0
 
     # -- helpers ------------------------------------------------------------------------
     def sigma(self, path: str, bond: int) -> int:
@@ -409,6 +422,8 @@ class _Derivation:
                 return self.signal(scope, name)
             if name in g.integrators:
                 return self.states[scope.full(name)]
+            if name in g.inputs:
+                return self.inputs[scope.full(name)]
             if name in g.outputs:
                 return self.evaluate(g.outputs[name], scope, scope.full(name))
         raise UnknownElementError(
@@ -763,6 +778,7 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
         energy=energy, source_power=source_power, dissipated_power=diss,
         storage_power=storage_power, loops=d.loops,
         graph=graph if isinstance(graph, BondGraph) else None,
+        input_nominal=dict(d.input_nominal),
     )
     sysm.derived_params = d._derived_params  # type: ignore[attr-defined]
     _check_positive(sysm)

@@ -109,6 +109,8 @@ class BondGraph:
         self.signals: dict[str, str] = {}
         self.outputs: dict[str, str] = {}
         self.integrators: dict[str, tuple[str, float]] = {}
+        self.inputs: dict[str, float] = {}
+        self.input_units: dict[str, str] = {}
 
     # -- building ------------------------------------------------------------------------
     def _taken(self, name: str) -> bool:
@@ -217,6 +219,19 @@ class BondGraph:
         _check_name(name, "output")
         parse(expr, where=f"{self.name}.{name}")
         self.outputs[name] = expr
+
+    def input(self, name: str, default: float = 0.0, unit: str = "") -> None:
+        """Declare a named external input (usable in expressions and by MSe/MSf).
+
+        ``default`` is its nominal value: used by simulations that do not set it and as
+        the operating point of linearizations.
+        """
+        _check_name(name, "input")
+        if not math.isfinite(float(default)):
+            raise ParameterError(f"{self.name}: input {name} default {default!r} is not finite",
+                                 parameter=name)
+        self.inputs[name] = float(default)
+        self.input_units[name] = unit
 
     def integrator(self, name: str, expr: str, initial: float = 0.0) -> None:
         """Declare a non-energetic state ``x_name' = expr`` (positions, attitudes)."""

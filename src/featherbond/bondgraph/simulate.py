@@ -19,7 +19,7 @@ Inputs
 ------
 ``inputs`` maps input names to a number, an expression of ``t`` (``"25*if_else(t>1,1,0)"``,
 exact), or any callable ``u(t)`` (e.g. a gust), sampled every ``input_dt`` and linearly
-interpolated. Inputs not given are zero.
+interpolated. Inputs not given keep their nominal (declared default) value, else zero.
 """
 
 from __future__ import annotations
@@ -345,7 +345,7 @@ def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | No
     samples = np.arange(t0, t1 + 2 * input_dt, input_dt)
     items = []
     for name in s.inputs:
-        spec = given.get(name, 0.0)
+        spec = given.get(name, s.input_nominal.get(name, 0.0))
         if isinstance(spec, (int, float)) and not isinstance(spec, bool):
             if not math.isfinite(float(spec)):
                 raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)

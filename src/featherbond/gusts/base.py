@@ -68,12 +68,15 @@ class Gust(ABC):
         -------
         numpy.float64 or numpy.ndarray
             Gust velocity in m/s, float64, with the shape of ``t`` (a NumPy float64 scalar
-            when ``t`` is a scalar).
+            when ``t`` is a scalar). A NaN time gives NaN.
         """
         t_arr = np.asarray(t, dtype=np.float64)
         out = np.asarray(self._evaluate(t_arr), dtype=np.float64)
         if out.shape != t_arr.shape:
             out = np.broadcast_to(out, t_arr.shape).copy()
+        nan_t = np.isnan(t_arr)
+        if nan_t.any():
+            out = np.where(nan_t, np.nan, out)
         if out.ndim == 0:
             return np.float64(out)
         return out

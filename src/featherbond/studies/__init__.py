@@ -33,6 +33,7 @@ if TYPE_CHECKING:  # pragma: no cover
         SweepSummary,
         execute_case,
         import_case,
+        local_client,
         main,
         run_study,
     )
@@ -40,7 +41,15 @@ if TYPE_CHECKING:  # pragma: no cover
 # The runner is imported on first use, so that ``python -m featherbond.studies.runner``
 # does not find it already imported by the package (runpy warns about that).
 _RUNNER_NAMES = frozenset(
-    {"CaseImportError", "SweepSummary", "execute_case", "import_case", "main", "run_study"}
+    {
+        "CaseImportError",
+        "SweepSummary",
+        "execute_case",
+        "import_case",
+        "local_client",
+        "main",
+        "run_study",
+    }
 )
 
 
@@ -67,6 +76,7 @@ __all__ = [
     "import_case",
     "iter_records",
     "load_study",
+    "local_client",
     "main",
     "parse_study",
     "read_record",

@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from featherbond.studies import store
-from featherbond.studies.spec import Case, Study, StudyError, load_study
+from featherbond.studies.spec import Case, Study, StudyError, _find_line, load_study
 
 if TYPE_CHECKING:  # pragma: no cover
     from distributed import Client
@@ -43,6 +43,7 @@ __all__ = [
     "SweepSummary",
     "execute_case",
     "import_case",
+    "local_client",
     "main",
     "run_study",
 ]
@@ -251,7 +252,7 @@ def execute_case(
     start = time.perf_counter()
     try:
         result = func(dict(params))
-    except Exception as exc:
+    except (Exception, SystemExit) as exc:
         wall = time.perf_counter() - start
         return store.make_record(
             case_id,
@@ -273,25 +274,51 @@ def execute_case(
 
 
 @contextmanager
-def _local_client(n_workers: int, env: Mapping[str, str]) -> Iterator[Client]:
-    """Start a LocalCluster of single-threaded worker processes and a Client for it."""
+def local_client(
+    n_workers: int | None = None, worker_env: Mapping[str, str] | None = None
+) -> Iterator[Client]:
+    """Start a local cluster configured for studies and yield a Client for it.
+
+    This is the cluster :func:`run_study` starts when no scheduler is given; use it
+    directly to run several studies on one cluster (pass the client as
+    ``scheduler``).
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Worker processes, one thread each; default ``os.cpu_count() or 2``.
+    worker_env : mapping, optional
+        Environment of the workers, added to :data:`DEFAULT_WORKER_ENV`.
+
+    Yields
+    ------
+    distributed.Client
+        Connected to a ``LocalCluster`` on 127.0.0.1 without dashboard, with
+        quiet logging, ``allowed-failures = 0`` (a task whose worker dies fails
+        instead of being rerun elsewhere) and ``worker-saturation = 1.0`` (a
+        worker holds only the case it runs, so a crash fails only that case).
+        Cluster and client are closed on exit.
+    """
     import dask
     from distributed import Client, LocalCluster
 
+    n = n_workers if n_workers is not None else (os.cpu_count() or 2)
+    if n < 1:
+        raise ValueError(f"n_workers must be at least 1, got {n}")
+    env = {**DEFAULT_WORKER_ENV, **(worker_env or {})}
     config = {
-        # a task whose worker dies is failed at once instead of being rerun elsewhere
         "distributed.scheduler.allowed-failures": 0,
         "distributed.scheduler.worker-saturation": 1.0,
     }
     with dask.config.set(config):
         cluster = LocalCluster(
-            n_workers=n_workers,
+            n_workers=n,
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
             dashboard_address=None,
             silence_logs=logging.CRITICAL,
-            env=dict(env),
+            env=env,
         )
     try:
         client = Client(cluster, set_as_default=False)
@@ -351,7 +378,12 @@ class _Recorder:
 
 
 def _import_study_error(study: Study, exc: BaseException) -> StudyError:
-    return StudyError(str(exc), study.source, "study.case")
+    line = None
+    try:
+        line = _find_line(Path(study.source).read_text(encoding="utf-8"), "study", "case")
+    except (OSError, ValueError):
+        pass
+    return StudyError(str(exc), study.source, "study.case", line)
 
 
 def _run_serial(study: Study, todo: list[Case], rec: _Recorder) -> None:
@@ -401,7 +433,7 @@ def _run_dask(study: Study, todo: list[Case], rec: _Recorder, client: Client) ->
                     math.nan,
                     "",
                 )
-            except Exception as exc:  # e.g. a BaseException raised inside the task
+            except Exception as exc:  # any other error of the task itself
                 if fut.status == "cancelled":
                     rec.n_lost += 1
                     continue
@@ -485,12 +517,16 @@ def run_study(
 
     Notes
     -----
-    Tasks are submitted with ``retries=0`` and, on a cluster started here, the
-    scheduler's ``allowed-failures`` is 0: a case is never rerun silently. A case
-    whose worker dies is recorded as failed. Interrupting the call (Ctrl-C, kill)
-    loses only the cases that were running; the next call runs them.
+    Tasks are submitted with ``retries=0`` and, on a cluster started here (see
+    :func:`local_client`), the scheduler's ``allowed-failures`` is 0 and its
+    ``worker-saturation`` 1.0: a case is never rerun silently, and a case whose
+    worker dies is recorded as failed without blaming another. Interrupting the
+    call (Ctrl-C, kill) loses only the cases that were running; the next call runs
+    them.
     """
     t0 = time.perf_counter()
+    if n_workers is not None and n_workers < 1:
+        raise ValueError(f"n_workers must be at least 1, got {n_workers}")
     if not isinstance(study, Study):
         study = load_study(study)
     out = Path(out)
@@ -556,10 +592,7 @@ def _client_for(
         return
     if scheduler is None:
         n = n_workers if n_workers is not None else (os.cpu_count() or 2)
-        if n < 1:
-            raise ValueError(f"n_workers must be at least 1, got {n}")
-        env = {**DEFAULT_WORKER_ENV, **(worker_env or {})}
-        with _local_client(min(n, n_todo), env) as client:
+        with local_client(min(n, n_todo), worker_env) as client:
             yield client, "local"
         return
     client = Client(scheduler, set_as_default=False, timeout="30s")
