@@ -712,7 +712,7 @@ class _Derivation:
                 nm = s.name()
                 vals.append(self.param_values.get(nm, 0.37))
         fn = ca.Function("a", [ca.vertcat(*syms)] if syms else [], [a])
-        num = np.array(fn(ca.DM(vals)) if syms else fn()).astype(float)
+        num = np.array(fn(ca.DM(vals)) if syms else fn()["o0"]).astype(float)
         if num.size and np.linalg.matrix_rank(num) < num.shape[0]:
             raise AlgebraicLoopError(
                 f"the loop / dependent-storage equations are singular ({', '.join(who)}): "
