@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -27,7 +28,7 @@ needs_dot = pytest.mark.skipif(
     shutil.which("dot") is None,
     reason="Graphviz's `dot` is not installed (apt-get install graphviz): cannot render SVG")
 
-EXAMPLES = {
+EXAMPLES: dict[str, Callable[[], BondGraph]] = {
     "rc": ex.rc_circuit,
     "rlc": ex.rlc_series,
     "msd_chain_3": lambda: ex.msd_chain(3),
@@ -86,7 +87,11 @@ def test_stroke_is_at_the_end_that_receives_the_effort(name):
     flat = flatten(g)
     caus = assign_causality(flat)
     es = edges(to_graphviz(g, flatten_components=True, bond_labels=True).source)
-    by_label = {re.search(r"label=\"?([\w.]+)\"?", a).group(1): a for _, _, a in es}
+    by_label = {}
+    for _, _, attrs in es:
+        m = re.search(r"label=\"?([\w.]+)\"?", attrs)
+        assert m is not None
+        by_label[m.group(1)] = attrs
     for b in flat.bonds:
         receiver = "head" if caus.effort_end[b.index] == TAIL else "tail"
         assert strokes(by_label[b.name]) == [receiver], b.name

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import textwrap
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
@@ -67,7 +68,7 @@ def rc_ladder() -> BondGraph:
     return g
 
 
-DERIVABLE = {
+DERIVABLE: dict[str, Callable[[], BondGraph]] = {
     "rc": ex.rc_circuit,
     "rlc": ex.rlc_series,
     "msd_chain_3": lambda: ex.msd_chain(3),
@@ -78,7 +79,8 @@ DERIVABLE = {
     "resistive_loop": ex.resistive_loop,
     "rc_ladder": rc_ladder,
 }
-ALL = {**DERIVABLE, "two_sources_conflict": ex.two_sources_conflict}
+ALL: dict[str, Callable[[], BondGraph]] = {**DERIVABLE,
+                                          "two_sources_conflict": ex.two_sources_conflict}
 
 
 def assert_same_equations(a: BondGraph, b: BondGraph, trials: int = 4) -> None:
@@ -572,9 +574,14 @@ def test_toml_syntax_error_names_its_line(text, line):
 
 
 @pytest.mark.parametrize("where", ["effort", "law", "parameter", "signal", "override"])
-def test_expressions_are_never_evaluated(monkeypatch, where):
-    calls = []
-    monkeypatch.setattr(os, "system", lambda cmd: calls.append(cmd) or 0)
+def test_expressions_are_never_evaluated(monkeypatch: pytest.MonkeyPatch, where: str) -> None:
+    calls: list[str] = []
+
+    def fake_system(cmd: str) -> int:
+        calls.append(cmd)
+        return 0
+
+    monkeypatch.setattr(os, "system", fake_system)
     evil = "__import__('os').system('x')"
     texts = {
         "effort": BASE + f'[elements.E]\ntype = "Se"\neffort = "{evil}"\n',

@@ -6,11 +6,11 @@ equations with :func:`derive`, compile them with :func:`compile_model`, then
 """
 
 from .causality import Causality, assign_causality
+from .compile import CompiledModel, compile_model
+from .draw import DrawingError, dot_available, draw_svg, to_graphviz
 from .elements import (
     GY,
     MGY,
-    MSe,
-    MSf,
     MTF,
     TF,
     C,
@@ -18,6 +18,8 @@ from .elements import (
     Df,
     Element,
     I,
+    MSe,
+    MSf,
     One,
     R,
     Se,
@@ -25,7 +27,6 @@ from .elements import (
     Zero,
     make_element,
 )
-from .compile import CompiledModel, compile_model
 from .equations import EquationSystem, derive
 from .errors import (
     AlgebraicLoopError,
@@ -43,8 +44,17 @@ from .errors import (
     UnknownElementError,
 )
 from .graph import BondGraph, flatten
+from .io import dump_model, load_model, save_model
 from .linearize import LinearModel, finite_difference_jacobians, linearize
-from .simulate import SOLVERS, EnergyAudit, SimulationResult, Solver, energy_audit, register_solver, simulate
+from .simulate import (
+    SOLVERS,
+    EnergyAudit,
+    SimulationResult,
+    Solver,
+    energy_audit,
+    register_solver,
+    simulate,
+)
 
 __all__ = [
     "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df", "Element", "I", "One", "R",
@@ -55,5 +65,6 @@ __all__ = [
     "ParameterError", "SimulationError", "UnconnectedPortError", "UnknownElementError",
     "CompiledModel", "compile_model", "LinearModel", "linearize", "finite_difference_jacobians",
     "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",
-    "simulate",
+    "simulate", "DrawingError", "dot_available", "draw_svg", "to_graphviz", "dump_model",
+    "load_model", "save_model",
 ]

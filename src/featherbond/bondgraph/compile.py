@@ -145,7 +145,8 @@ class CompiledModel:
         return np.asarray(rows), np.asarray(cols)
 
 
-def compile_model(system: EquationSystem, params: Mapping[str, float] | None = None) -> CompiledModel:
+def compile_model(system: EquationSystem,
+                  params: Mapping[str, float] | None = None) -> CompiledModel:
     """Build the numeric functions of ``system``.
 
     Parameters

@@ -77,7 +77,8 @@ class Element:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name or "." in self.name:
-            raise ParameterError(f"element name {self.name!r} must be a non-empty name without dots")
+            raise ParameterError(
+                f"element name {self.name!r} must be a non-empty name without dots")
         for key, val in list(self.params.items()):
             if isinstance(val, (int, float)) and not isinstance(val, bool):
                 if not math.isfinite(float(val)):
@@ -115,13 +116,19 @@ class Element:
         return d
 
 
-def _one(kind: str, pname: str | None, unit: str = "", positive: bool = False,
-         nonneg: bool = False, doc: str = "") -> type[Element]:
-    """Make a one-parameter element class."""
+class _Simple(Element):
+    """An element with (at most) one main parameter. Subclasses set the class attributes."""
 
-    def __init__(self: Element, name: str, value: Any = None, *, input: str | None = None,
+    KIND = "?"
+    PNAME: str | None = None
+    UNIT = ""
+    POSITIVE = False
+    NONNEG = False
+
+    def __init__(self, name: str, value: Any = None, *, input: str | None = None,
                  initial: float = 0.0, law: str | None = None, law_f: str | None = None,
                  doc: str = "", **kw: Any) -> None:
+        kind, pname = self.KIND, self.PNAME
         params: dict[str, Any] = {}
         if pname is not None:
             if value is None:
@@ -131,48 +138,120 @@ def _one(kind: str, pname: str | None, unit: str = "", positive: bool = False,
                                      parameter=f"{name}.{pname}", elements=[name])
             if value is not None:
                 params[pname] = value
+        elif value is not None:
+            raise ParameterError(f"{kind} element {name!r} takes no parameter",
+                                 parameter=name, elements=[name])
         if kw:
             extra = ", ".join(sorted(kw))
             raise ParameterError(f"{kind} element {name!r}: unknown parameter(s) {extra}",
                                  parameter=f"{name}.{sorted(kw)[0]}", elements=[name])
-        Element.__init__(self, name=name, params=params, input=input, initial=initial,
+        super().__init__(name=name, params=params, input=input, initial=initial,
                          law=law, law_f=law_f, doc=doc)
         self.kind = kind
         if kind in ("MSe", "MSf") and value is None and input is None:
             self.input = name
-        self.positive = (pname,) if (positive and pname) else ()
-        self.nonnegative = (pname,) if (nonneg and pname) else ()
-        self.units = {pname: unit} if pname else {}
-
-    cls = type(kind if kind not in JUNCTIONS else ("Zero" if kind == "0" else "One"),
-               (Element,), {"__init__": __init__, "__doc__": doc})
-    return cls
+        self.positive = (pname,) if (self.POSITIVE and pname) else ()
+        self.nonnegative = (pname,) if (self.NONNEG and pname) else ()
+        self.units = {pname: self.UNIT} if pname else {}
 
 
-Se = _one("Se", "effort", doc="""Effort source: ``e = effort`` (a number or an expression of
-``t`` and signals). Standard bond orientation: out of the source.""")
-Sf = _one("Sf", "flow", doc="""Flow source: ``f = flow``. Standard orientation: out of the
-source.""")
-MSe = _one("MSe", "effort", doc="""Modulated effort source. Either ``effort=expr`` (of ``t``
-and any signal) or ``input=name``: a named external input of the model (the default when
-neither is given is an input named after the element).""")
-MSf = _one("MSf", "flow", doc="""Modulated flow source; see :class:`MSe`.""")
-I = _one("I", "inertance", unit="kg | kg m^2 | H", positive=True, doc="""Inertia.
-State p (momentum); ``dp/dt = e``, ``f = p / inertance`` (or ``f = law`` in ``p``).""")
-C = _one("C", "capacitance", unit="m/N | rad/(N m) | F", positive=True, doc="""Compliance.
-State q (displacement); ``dq/dt = f``, ``e = q / capacitance`` (or ``e = law`` in ``q``).""")
-R = _one("R", "resistance", unit="N s/m | N m s | ohm", nonneg=True, doc="""Resistor.
-``e = resistance * f``; nonlinear: ``law`` gives e in terms of ``f`` and ``law_f`` gives f
-in terms of ``e``; a nonlinear R supports only the causalities whose law is given.""")
-TF = _one("TF", "ratio", doc="""Transformer: ``e1 = ratio * e2``, ``f2 = ratio * f1``.""")
-MTF = _one("MTF", "modulus", doc="""Modulated transformer: ``e1 = m * e2``, ``f2 = m * f1``
-with ``m`` any expression of states, signals and ``t`` (e.g. ``l*cos(theta)``).""")
-GY = _one("GY", "ratio", doc="""Gyrator: ``e1 = ratio * f2``, ``e2 = ratio * f1``.""")
-MGY = _one("MGY", "modulus", doc="""Modulated gyrator: ``e1 = m * f2``, ``e2 = m * f1``.""")
-Zero = _one("0", None, doc="""0-junction: common effort, ``sum(sigma_i f_i) = 0``.""")
-One = _one("1", None, doc="""1-junction: common flow, ``sum(sigma_i e_i) = 0``.""")
-De = _one("De", None, doc="""Effort sensor: draws no flow; its effort is the signal ``X.e``.""")
-Df = _one("Df", None, doc="""Flow sensor: imposes no effort; its flow is the signal ``X.f``.""")
+class Se(_Simple):
+    """Effort source: ``e = effort`` (a number or an expression of ``t`` and signals).
+    Standard bond orientation: out of the source."""
+
+    KIND, PNAME = "Se", "effort"
+
+
+class Sf(_Simple):
+    """Flow source: ``f = flow``. Standard orientation: out of the source."""
+
+    KIND, PNAME = "Sf", "flow"
+
+
+class MSe(_Simple):
+    """Modulated effort source. Either ``effort=expr`` (of ``t``, inputs and any signal)
+    or ``input=name``: a named external input of the model (the default when neither is
+    given is an input named after the element)."""
+
+    KIND, PNAME = "MSe", "effort"
+
+
+class MSf(_Simple):
+    """Modulated flow source; see :class:`MSe`."""
+
+    KIND, PNAME = "MSf", "flow"
+
+
+class I(_Simple):  # noqa: E742 - the bond-graph name
+    """Inertia. State p (momentum); ``dp/dt = e``, ``f = p / inertance`` (or ``f = law``
+    in ``p``). Units of inertance: kg, kg m^2 or H."""
+
+    KIND, PNAME, UNIT, POSITIVE = "I", "inertance", "kg | kg m^2 | H", True
+
+
+class C(_Simple):
+    """Compliance. State q (displacement); ``dq/dt = f``, ``e = q / capacitance`` (or
+    ``e = law`` in ``q``). Units of capacitance: m/N, rad/(N m) or F."""
+
+    KIND, PNAME, UNIT, POSITIVE = "C", "capacitance", "m/N | rad/(N m) | F", True
+
+
+class R(_Simple):
+    """Resistor. ``e = resistance * f``; nonlinear: ``law`` gives e in terms of ``f`` and
+    ``law_f`` gives f in terms of ``e``; a nonlinear R supports only the causalities whose
+    law is given. Units: N s/m, N m s or ohm."""
+
+    KIND, PNAME, UNIT, NONNEG = "R", "resistance", "N s/m | N m s | ohm", True
+
+
+class TF(_Simple):
+    """Transformer: ``e1 = ratio * e2``, ``f2 = ratio * f1``."""
+
+    KIND, PNAME = "TF", "ratio"
+
+
+class MTF(_Simple):
+    """Modulated transformer: ``e1 = m * e2``, ``f2 = m * f1`` with ``m`` any expression
+    of states, signals and ``t`` (e.g. ``l*cos(theta)``)."""
+
+    KIND, PNAME = "MTF", "modulus"
+
+
+class GY(_Simple):
+    """Gyrator: ``e1 = ratio * f2``, ``e2 = ratio * f1``."""
+
+    KIND, PNAME = "GY", "ratio"
+
+
+class MGY(_Simple):
+    """Modulated gyrator: ``e1 = m * f2``, ``e2 = m * f1``."""
+
+    KIND, PNAME = "MGY", "modulus"
+
+
+class Zero(_Simple):
+    """0-junction: common effort, ``sum(sigma_i f_i) = 0``."""
+
+    KIND = "0"
+
+
+class One(_Simple):
+    """1-junction: common flow, ``sum(sigma_i e_i) = 0``."""
+
+    KIND = "1"
+
+
+class De(_Simple):
+    """Effort sensor: draws no flow; its effort is the signal ``X.e``."""
+
+    KIND = "De"
+
+
+class Df(_Simple):
+    """Flow sensor: imposes no effort; its flow is the signal ``X.f``."""
+
+    KIND = "Df"
+
 
 ELEMENT_TYPES: dict[str, type[Element]] = {
     "Se": Se, "Sf": Sf, "MSe": MSe, "MSf": MSf, "I": I, "C": C, "R": R, "TF": TF,

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -55,14 +54,29 @@ class _Sym:
     def __init__(self, backend: Backend):
         self.backend = backend
 
-    def sym(self, name: str) -> Any: ...
-    def vec(self, items: list[Any]) -> Any: ...
-    def jacobian(self, f: Any, x: Any) -> Any: ...
-    def depends_on(self, f: Any, x: Any) -> bool: ...
-    def solve(self, a: Any, b: Any) -> Any: ...
-    def substitute(self, f: Any, x: Any, v: Any) -> Any: ...
-    def mtimes(self, a: Any, b: Any) -> Any: ...
-    def entries(self, v: Any) -> list[Any]: ...
+    def sym(self, name: str) -> Any:
+        raise NotImplementedError
+
+    def vec(self, items: list[Any]) -> Any:
+        raise NotImplementedError
+
+    def jacobian(self, f: Any, x: Any) -> Any:
+        raise NotImplementedError
+
+    def depends_on(self, f: Any, x: Any) -> bool:
+        raise NotImplementedError
+
+    def solve(self, a: Any, b: Any) -> Any:
+        raise NotImplementedError
+
+    def substitute(self, f: Any, x: Any, v: Any) -> Any:
+        raise NotImplementedError
+
+    def mtimes(self, a: Any, b: Any) -> Any:
+        raise NotImplementedError
+
+    def entries(self, v: Any) -> list[Any]:
+        raise NotImplementedError
 
 
 class _CasadiSym(_Sym):
@@ -576,7 +590,8 @@ class _Derivation:
                 if j != giver:
                     total = total + self.sigma(path, j) * self.get(("e", j))
             return -self.sigma(path, giver) * total
-        raise BondGraphError(f"cannot compute {kind} of bond {b.name} at {path}")  # pragma: no cover
+        raise BondGraphError(  # pragma: no cover
+            f"cannot compute {kind} of bond {b.name} at {path}")
 
     def _own(self, fe: FlatElement) -> dict[str, Any]:
         return {k: self.element_param(fe, k) for k in fe.element.params}
@@ -606,7 +621,6 @@ class _Derivation:
 
     # -- the whole pass -----------------------------------------------------------------
     def run(self) -> None:
-        S = self.S
         self._derived_params = []
         old = sys.getrecursionlimit()
         sys.setrecursionlimit(max(old, 20000))
@@ -688,7 +702,7 @@ class _Derivation:
             outs = S.substitute(S.vec([v for _, v in outputs]), zv, sol)
             be = S.substitute(S.vec(bond_e), zv, sol)
             bf = S.substitute(S.vec(bond_f), zv, sol)
-            self.solution = (zv, sol)
+            self.solution: tuple[Any, Any] | None = (zv, sol)
         else:
             outs = S.vec([v for _, v in outputs])
             be, bf = S.vec(bond_e), S.vec(bond_f)

@@ -6,7 +6,7 @@ should obey is in its docstring.
 
 from __future__ import annotations
 
-from .elements import GY, MGY, MTF, TF, C, I, R, Se, Sf, One, Zero
+from .elements import GY, MGY, MTF, TF, C, I, One, R, Se, Sf, Zero
 from .graph import BondGraph
 
 

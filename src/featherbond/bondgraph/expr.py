@@ -218,7 +218,7 @@ class _Walker:
 
     def visit(self, node: ast.AST) -> Any:
         if isinstance(node, ast.Constant):
-            return self.backend.constant(node.value)
+            return self.backend.constant(float(node.value))  # type: ignore[arg-type]
         if isinstance(node, (ast.Name, ast.Attribute)):
             return self.resolve(_dotted(node) or "")
         if isinstance(node, ast.BinOp):

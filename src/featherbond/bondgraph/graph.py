@@ -25,7 +25,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .elements import JUNCTIONS, TWO_PORTS, Element, make_element
+from .elements import TWO_PORTS, Element, make_element
 from .errors import (
     BondGraphError,
     ConnectionError_,
@@ -176,6 +176,7 @@ class BondGraph:
     def connect(self, tail: str, head: str, name: str | None = None) -> Bond:
         """Add a bond whose half-arrow points from ``tail`` to ``head``."""
         nm = name or f"b{len(self.bonds) + 1}"
+        _check_name(nm, "bond")
         if nm in self._bond_names:
             raise DuplicateNameError(f"{self.name}: bond name {nm!r} is already used",
                                      bonds=[nm])
@@ -448,15 +449,15 @@ def flatten(graph: BondGraph, collect: list[BondGraphError] | None = None) -> Fl
             if len(fe.ports) == 0:
                 problem(UnconnectedPortError(f"junction {path} has no bonds", elements=[path]))
             continue
-        for i, b in enumerate(fe.ports):
-            if b == -1:
+        for i, bi in enumerate(fe.ports):
+            if bi == -1:
                 what = f"port {i + 1} of " if fe.element.n_ports == 2 else ""
                 problem(UnconnectedPortError(f"{what}{fe.kind} element {path} is not connected",
                                              elements=[path]))
     for sc in scopes.values():
-        for port, ep in sc.graph.ports.items():
+        for pname, ep in sc.graph.ports.items():
             try:
-                _resolve_endpoint(sc, ep, elems, f"port {sc.full(port)}")
+                _resolve_endpoint(sc, ep, elems, f"port {sc.full(pname)}")
             except BondGraphError as exc:
                 problem(exc)
         for el in sc.graph.elements.values():

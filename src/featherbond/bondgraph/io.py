@@ -49,17 +49,12 @@ import math
 import numbers
 import os
 import re
-import sys
 import tempfile
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 from .elements import ALL_KINDS, MAIN_PARAM, TWO_PORTS, Element, make_element
 from .errors import BondGraphError, ExpressionError, ModelFileError

@@ -374,7 +374,7 @@ def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | No
 
 def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = None,
              x0: Any = None, inputs: Mapping[str, InputSpec] | None = None,
-             method: str = "bdf", rtol: float = 1e-6, atol: float | Sequence[float] = 1e-9,
+             method: str = "bdf", rtol: float = 1e-6, atol: float | Sequence[float] | Any = 1e-9,
              max_steps: int = 100000, max_abs: float = 1e12, input_dt: float | None = None,
              params: Mapping[str, float] | None = None, n_out: int = 201,
              _quad: Any = None) -> SimulationResult:
@@ -440,7 +440,8 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
             quad = ca.substitute(quad, s.x, xs * scale)
         xsym, xinit, a_scalar = xs, xv / scale, ref
     else:
-        xsym, xinit, a_scalar = s.x, xv, float(atol_arr[0]) if atol_arr.size else float(atol)
+        xsym, xinit = s.x, xv
+        a_scalar = float(atol_arr[0]) if atol_arr.size else float(np.ravel(atol)[0])
     pb = Problem(xsym, s.t, s.p, ode, model.param_values, xinit, grid, rtol, a_scalar,
                  max_steps, quad)
     solver = SOLVERS[method]()

@@ -61,9 +61,11 @@ def body(p: VehicleParameters) -> BondGraph:
     g.integrator("phi", "p + (q*sin(phi) + r*cos(phi))*tan(theta)")
     g.integrator("theta", "q*cos(phi) - r*sin(phi)")
     g.integrator("psi", "(q*sin(phi) + r*cos(phi))/cos(theta)")
-    g.integrator("xn", "cos(theta)*cos(psi)*u + (sin(phi)*sin(theta)*cos(psi) - cos(phi)*sin(psi))*v"
+    g.integrator("xn", "cos(theta)*cos(psi)*u"
+                       " + (sin(phi)*sin(theta)*cos(psi) - cos(phi)*sin(psi))*v"
                        " + (cos(phi)*sin(theta)*cos(psi) + sin(phi)*sin(psi))*w")
-    g.integrator("yn", "cos(theta)*sin(psi)*u + (sin(phi)*sin(theta)*sin(psi) + cos(phi)*cos(psi))*v"
+    g.integrator("yn", "cos(theta)*sin(psi)*u"
+                       " + (sin(phi)*sin(theta)*sin(psi) + cos(phi)*cos(psi))*v"
                        " + (cos(phi)*sin(theta)*sin(psi) - sin(phi)*cos(psi))*w")
     g.integrator("zn", "-sin(theta)*u + sin(phi)*cos(theta)*v + cos(phi)*cos(theta)*w")
     g.output("z", "zn")
