@@ -142,4 +142,5 @@ def feather(p: VehicleParameters, per_wing: int = 8) -> BondGraph:
     g.output("pzt_voltage", "pzt_cap.e")
     g.output("drive_voltage", "amp.e")
     g.output("linkage_velocity", "linkage.f")
+    g.output("coil_power", "amp.e*coil.f")
     return g
