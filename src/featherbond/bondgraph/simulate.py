@@ -243,18 +243,23 @@ class CvodesBDF(Solver):
             reason = text.strip().splitlines()[-1] if text.strip() else "unknown failure"
             m = _TFAIL.search(text)
             t_fail = float(m.group(1)) if m else None
-        # keep what can be computed: the output times before the failure
-        good = int(np.searchsorted(pb.t_grid, t_fail, side="left")) - 1 if t_fail is not None \
-            else n // 2
-        good = min(max(good, 0), n - 1)
-        while good > 0:
+        # keep what can be computed: the last output time reached before the failure, found
+        # by bisection on the grid (CVODES prints the failure time but does not raise it)
+        lo, hi = 0, n  # output index lo is reached, hi is not
+        if t_fail is not None:
+            hi = min(max(int(np.searchsorted(pb.t_grid, t_fail, side="left")), 1), n)
+        probe = hi - 1
+        while probe > lo:
             try:
-                x, q = self._call(pb, good)
-                break
+                x, q = self._call(pb, probe)
+                lo = probe
             except RuntimeError:
-                good //= 2
-        where = f"t = {t_fail:.6g}" if t_fail is not None else "unknown time"
-        msg = f"{self.name}: solver failed at {where}: {reason}"
+                hi = probe
+            probe = (lo + hi) // 2
+        good = lo
+        where = f"at t = {t_fail:.6g}" if t_fail is not None else \
+            f"after t = {pb.t_grid[good]:.6g} (before t = {pb.t_grid[good + 1]:.6g})"
+        msg = f"{self.name}: solver failed {where}: {reason}"
         if good == 0:
             if pb.quad is not None:
                 stats["quad"] = np.zeros((pb.quad.numel(), 1))
@@ -277,7 +282,7 @@ class _ScipySolver(Solver):
     scipy_method = "RK45"
 
     def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
-        from scipy.integrate import solve_ivp
+        from scipy.integrate import LSODA, RK45, Radau
 
         f = ca.Function("f", [pb.t, pb.x, pb.p], [pb.ode])
         jac = ca.Function("j", [pb.t, pb.x, pb.p], [ca.jacobian(pb.ode, pb.x)])
@@ -289,13 +294,36 @@ class _ScipySolver(Solver):
         kw: dict[str, Any] = {}
         if self.stiff:
             kw["jac"] = lambda t, x: np.asarray(jac(t, x, p))
-        sol = solve_ivp(fun, (pb.t_grid[0], pb.t_grid[-1]), pb.x0, method=self.scipy_method,
-                        t_eval=pb.t_grid, rtol=pb.rtol, atol=pb.atol, **kw)
-        status = 0 if sol.status == 0 else -1
-        msg = f"{self.name}: {sol.message}"
-        if status != 0 and sol.t.size:
-            msg = f"{self.name}: solver failed after t = {sol.t[-1]:.6g}: {sol.message}"
-        return sol.t, sol.y, status, msg, {"nfev": sol.nfev}
+        # step by hand (as solve_ivp does) to honour max_steps, counted per output interval
+        # like CVODES' mxstep
+        grid = pb.t_grid
+        cls = {"RK45": RK45, "Radau": Radau, "LSODA": LSODA}[self.scipy_method]
+        ode = cls(fun, grid[0], np.asarray(pb.x0, dtype=float), grid[-1], rtol=pb.rtol,
+                  atol=pb.atol, **kw)
+        ts: list[float] = [float(grid[0])]
+        xs: list[np.ndarray] = [np.asarray(pb.x0, dtype=float)]
+        k, steps, status, why = 1, 0, 0, ""
+        while k < grid.size:
+            if steps >= pb.max_steps:
+                status, why = -1, f"{pb.max_steps} steps taken before reaching t = {grid[k]:.6g}"
+                break
+            why = ode.step() or ""
+            steps += 1
+            if ode.status == "failed":
+                status = -1
+                break
+            if grid[k] <= ode.t:
+                j = int(np.searchsorted(grid, ode.t, side="right"))
+                vals = ode.dense_output()(grid[k:j])
+                ts.extend(float(v) for v in grid[k:j])
+                xs.extend(np.asarray(vals).reshape(len(pb.x0), j - k).T)
+                k, steps = j, 0
+        t_out = np.asarray(ts)
+        x_out = np.stack(xs, axis=1) if xs[0].size else np.zeros((0, t_out.size))
+        msg = f"{self.name}: The solver successfully reached the end of the integration interval."
+        if status != 0:
+            msg = f"{self.name}: solver failed after t = {t_out[-1]:.6g}: {why}"
+        return t_out, x_out, status, msg, {"nfev": ode.nfev}
 
 
 @register_solver

@@ -25,9 +25,10 @@
 
 Metrics: ``peak_z_m``, ``peak_roll_rad``, ``peak_load_N`` (right wing), ``mitigation_pct``
 (of peak z against the same gust without GMS), ``load_mitigation_pct``,
-``peak_coil_current_A``, ``gms_energy_J`` (the electrical energy every feather's
-amplifier delivers into its voice coil, integral of ``|v i|``), ``t_stop`` and ``solver_status`` (0 finished, -1 failed, 1 diverged). A run that
-does not finish raises, so the sweep records it as failed with the solver's message.
+``peak_coil_current_A``, ``gms_energy_J`` (the electrical energy the amplifiers deliver
+into the voice coils, the integral of ``|v i|``), ``t_stop`` and ``solver_status`` (0
+finished, -1 failed, 1 diverged). A run that does not finish raises, so the sweep
+records it as failed with the solver's message.
 """
 
 from __future__ import annotations
