@@ -288,6 +288,7 @@ class _Derivation:
         self.visiting: set[tuple[str, int]] = set()
         self.tears: dict[tuple[str, int], Any] = {}
         self.residuals: list[tuple[Any, Any, str]] = []  # (z, value, who)
+        self.tear_sites: list[tuple[str, str]] = []  # (element computing it, bond) per tear
         self.dependent: dict[str, Any] = {}  # element path -> z symbol
         self.params: dict[str, Any] = {}  # leaf name -> symbol
         self.param_values: dict[str, float] = {}
@@ -511,9 +512,18 @@ class _Derivation:
         if var in self.tears:
             b = self.flat.bonds[var[1]]
             self.residuals.append((self.tears[var], val, f"{var[0]} of bond {b.name}"))
+            self.tear_sites.append((self._owner(var), b.name))
         else:
             self.memo[var] = val
         return self.memo[var]
+
+    def _owner(self, var: tuple[str, int]) -> str:
+        """The element that computes bond variable ``var``."""
+        b = self.flat.bonds[var[1]]
+        effort_by = b.tail[0] if self.imposes(b.tail[0], var[1]) else b.head[0]
+        if var[0] == "e":
+            return effort_by
+        return b.head[0] if effort_by == b.tail[0] else b.tail[0]
 
     def compute(self, var: tuple[str, int]) -> Any:
         kind, bond = var
@@ -686,6 +696,9 @@ class _Derivation:
             res.append(z - main * S.entries(dco)[0])
             who.append(f"dependent storage {path}")
         self.loops = [who] if who else []
+        culprits = {"elements": list(dict.fromkeys([e for e, _ in self.tear_sites]
+                                                   + list(self.dependent))),
+                    "bonds": [bn for _, bn in self.tear_sites]}
         if unknowns:
             zv = S.vec(unknowns)
             rv = S.vec(res)
@@ -693,10 +706,11 @@ class _Derivation:
             if S.depends_on(a, zv):
                 raise AlgebraicLoopError(
                     "the loop / dependent-storage equations are not linear in their unknowns "
-                    f"({', '.join(who)}): the engine cannot reduce them", elements=who)
+                    f"({', '.join(who)}; elements {', '.join(culprits['elements'])}): the "
+                    "engine cannot reduce them", **culprits)
             zero = S.vec([0.0] * len(unknowns))
             b0 = S.substitute(rv, zv, zero)
-            self._check_regular(a, who)
+            self._check_regular(a, who, culprits)
             sol = S.solve(a, -b0)
             f_vec = S.substitute(f_vec, zv, sol)
             outs = S.substitute(S.vec([v for _, v in outputs]), zv, sol)
@@ -712,7 +726,8 @@ class _Derivation:
         self.bond_e, self.bond_f = be, bf
         self.u_vec = u_vec
 
-    def _check_regular(self, a: Any, who: list[str]) -> None:
+    def _check_regular(self, a: Any, who: list[str],
+                       culprits: dict[str, list[str]] | None = None) -> None:
         """Reject a singular loop matrix, evaluated at nominal parameters and x = 0.5."""
         if not isinstance(self.S, _CasadiSym):
             return
@@ -730,7 +745,7 @@ class _Derivation:
         if num.size and np.linalg.matrix_rank(num) < num.shape[0]:
             raise AlgebraicLoopError(
                 f"the loop / dependent-storage equations are singular ({', '.join(who)}): "
-                "the storage elements involved are not independent", elements=who)
+                "the storage elements involved are not independent", **(culprits or {}))
 
 
 def derive(graph: BondGraph | FlatModel) -> EquationSystem:
@@ -800,23 +815,31 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
 
 
 def _check_positive(sysm: EquationSystem) -> None:
-    """Reject non-physical nominal values (negative mass, zero inductance)."""
+    """Reject non-physical nominal values (negative mass, zero inductance).
+
+    Leaf parameters are checked directly; derived ones (expressions such as ``1/k``)
+    that depend on parameters only are evaluated together in one CasADi call.
+    """
     import casadi as ca
 
     vals = dict(zip(sysm.params, sysm.param_values, strict=True))
-    problems: list[str] = []
+    derived = dict(sysm.derived_params)  # type: ignore[attr-defined]
+    signals = ca.vertcat(sysm.x, sysm.u, sysm.t)
+    checked: list[tuple[str, str, float]] = []
+    pending: list[tuple[str, str, Any]] = []
     for name, rule in sysm.positive_params.items():
         if name in vals:
-            v = vals[name]
-        else:
-            expr = dict(sysm.derived_params).get(name)  # type: ignore[attr-defined]
-            if expr is None:
-                continue
-            if ca.depends_on(expr, ca.vertcat(sysm.x, sysm.u, sysm.t)) if \
-                    sysm.x.numel() or sysm.u.numel() else False:
-                continue
-            fn = ca.Function("v", [sysm.p], [expr])
-            v = float(fn(sysm.param_values))
+            checked.append((name, rule, float(vals[name])))
+        elif name in derived:
+            expr = derived[name]
+            if not ca.depends_on(expr, signals):
+                pending.append((name, rule, expr))
+    if pending:
+        fn = ca.Function("v", [sysm.p], [ca.vertcat(*[e for _, _, e in pending])])
+        nums = np.asarray(fn(sysm.param_values)).ravel()
+        checked += [(n, r, float(v)) for (n, r, _), v in zip(pending, nums, strict=True)]
+    problems: list[str] = []
+    for name, rule, v in checked:
         bad = (v <= 0) if rule == "must be positive" else (v < 0)
         if bad or not math.isfinite(v):
             problems.append(f"{name} = {v:g} {rule}")
