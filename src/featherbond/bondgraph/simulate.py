@@ -50,6 +50,7 @@ class SimulationResult:
     y : ndarray, shape (n_states, n_t)
         States (SciPy's naming); ``x`` is an alias.
     outputs : ndarray, shape (n_outputs, n_t)
+        Evaluated from the states on first access (``None`` given: computed lazily).
     u : ndarray, shape (n_inputs, n_t)
         The inputs as applied.
     status : int
@@ -61,7 +62,7 @@ class SimulationResult:
 
     t: np.ndarray
     y: np.ndarray
-    outputs: np.ndarray
+    _outputs: np.ndarray | None
     u: np.ndarray
     state_names: list[str]
     output_names: list[str]
@@ -77,6 +78,19 @@ class SimulationResult:
     @property
     def success(self) -> bool:
         return self.status == 0
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """The outputs over time, shape (n_outputs, n_t)."""
+        if self._outputs is None:
+            m = self.model
+            if m is None or not self.output_names:
+                self._outputs = np.zeros((len(self.output_names), self.t.size))
+            else:
+                gfun = m.g.map(self.t.size)
+                self._outputs = gfun(self.y, self.u, self.t[None, :], m.param_values).full() \
+                    .reshape(len(self.output_names), self.t.size)
+        return self._outputs
 
     @property
     def x(self) -> np.ndarray:
@@ -221,8 +235,8 @@ class CvodesBDF(Solver):
     def _call(self, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
         F = self._integrator(pb, pb.t_grid[1:k + 1])
         r = F(x0=pb.x0, p=pb.p_value)
-        x = np.asarray(r["xf"])
-        q = np.asarray(r["qf"]) if pb.quad is not None else None
+        x = r["xf"].full()
+        q = r["qf"].full() if pb.quad is not None else None
         return x, q
 
     def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
@@ -455,8 +469,11 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     elif x0 is not None:
         xv = np.asarray(x0, dtype=float).reshape(s.n_states)
     uexpr = input_expressions(model, inputs, grid, input_dt)
-    ode = ca.substitute(s.f, s.u, uexpr)
-    quad = ca.substitute(_quad, s.u, uexpr) if _quad is not None else None
+    if s.u.numel():
+        ode = ca.substitute(s.f, s.u, uexpr)
+        quad = ca.substitute(_quad, s.u, uexpr) if _quad is not None else None
+    else:
+        ode, quad = s.f, _quad
     atol_arr = np.broadcast_to(np.asarray(atol, dtype=float), (s.n_states,))
     scale = None
     if atol_arr.size and np.ptp(atol_arr) > 0:
@@ -487,15 +504,12 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         t, x = t[:max(k, 1)], x[:, :max(k, 1)]
         if "quad" in stats:
             stats["quad"] = stats["quad"][:, :max(k, 1)]
-    ufun = ca.Function("u", [s.t], [uexpr]).map(t.size)
-    u = np.asarray(ufun(t[None, :])).reshape(len(s.inputs), t.size)
-    if s.y.numel():
-        gfun = model.g.map(t.size)
-        y = np.asarray(gfun(x, u, t[None, :], model.param_values)).reshape(len(s.outputs),
-                                                                            t.size)
+    if s.u.numel():
+        ufun = ca.Function("u", [s.t], [uexpr]).map(t.size)
+        u = ufun(t[None, :]).full().reshape(len(s.inputs), t.size)
     else:
-        y = np.zeros((0, t.size))
-    res = SimulationResult(t=t, y=x, outputs=y, u=u, state_names=list(s.states),
+        u = np.zeros((0, t.size))
+    res = SimulationResult(t=t, y=x, _outputs=None, u=u, state_names=list(s.states),
                            output_names=list(s.outputs), input_names=list(s.inputs),
                            status=status, message=message, method=method, model=model,
                            wall_time=time.perf_counter() - start, stats=stats)
