@@ -511,24 +511,6 @@ def _chain_goals(ctx: Context, rows: list[dict], sizes: list[int]) -> None:
 
 
 # --------------------------------------------------------------------------- vehicle section
-@section("vehicle", "flapping-wing UAV model (placeholder until featherbond.uav lands)")
-def vehicle_section(ctx: Context) -> list[dict]:
-    """Placeholder: reports "not available" unless ``featherbond.uav`` can be imported."""
-    probe = ("import featherbond.uav as u, sys; "
-             "sys.exit(0 if getattr(u, '__file__', None) else 3)")
-    proc = subprocess.run([ctx.python, "-c", probe], capture_output=True, text=True,
-                          env=worker_env([str(REPO / "src")]))
-    if proc.returncode == 3:
-        why = "featherbond.uav is an empty package"
-    elif proc.returncode != 0:
-        last = (proc.stderr.strip().splitlines() or ["import failed"])[-1]
-        why = f"featherbond.uav cannot be imported: {last[:120]}"
-    else:
-        why = "featherbond.uav imports; the vehicle benchmark is not written yet"
-    log(f"[bench] vehicle: not available ({why})")
-    return [ctx.row("vehicle", "featherbond", status=f"not available: {why}")]
-
-
 # --------------------------------------------------------------------------- output
 def fmt_seconds(v: float | None) -> str:
     if v is None:

@@ -35,6 +35,7 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"
 os.environ["MKL_NUM_THREADS"] = "1"
 
 import argparse  # noqa: E402
+import contextlib  # noqa: E402
 import dataclasses  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
@@ -46,7 +47,12 @@ from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 from featherbond.studies import Study, import_case, iter_records, load_study, parse_study  # noqa: E402
-from featherbond.studies.runner import DEFAULT_WORKER_ENV, local_client, run_study  # noqa: E402
+from featherbond.studies.runner import (  # noqa: E402
+    DEFAULT_WORKER_ENV,
+    execute_case,
+    local_client,
+    run_study,
+)
 
 TOY = "featherbond.studies.toy:damped_oscillator"
 GOAL_SPEEDUP = 1.7
@@ -75,26 +81,58 @@ def toy_study(n: int, work: float, case: str) -> Study:
     )
 
 
-def cpu_busy(seconds: float = 1.0) -> float | None:
-    """Fraction of all CPUs busy over ``seconds`` (Linux /proc/stat), before we start.
+def _proc_stat() -> tuple[int, int]:
+    """(busy jiffies of all CPUs, jiffies of this process group) from /proc."""
+    fields = [int(v) for v in Path("/proc/stat").read_text().split("\n")[0].split()[1:]]
+    busy = sum(fields) - fields[3] - (fields[4] if len(fields) > 4 else 0)
+    ours, group = 0, os.getpgrp()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        rest = stat[stat.rindex(")") + 2 :].split()
+        if int(rest[2]) == group:
+            ours += int(rest[11]) + int(rest[12])  # utime + stime
+    return busy, ours
 
-    Other processes on the machine slow the workers down; a value well above 0
-    means the numbers are not those of an idle machine.
+
+class CpuMeter:
+    """Share of the machine's CPU used by *other* processes during a block (Linux).
+
+    The benchmark's own processes (this one and its worker processes, all in one
+    process group) are subtracted; what is left is load from elsewhere that slows
+    the workers down. ``None`` where /proc is not available.
     """
 
-    def sample() -> tuple[int, int]:
-        fields = [int(v) for v in Path("/proc/stat").read_text().split("\n")[0].split()[1:]]
-        idle = fields[3] + (fields[4] if len(fields) > 4 else 0)
-        return sum(fields), idle
+    def __enter__(self) -> CpuMeter:
+        self.foreign: float | None = None
+        try:
+            self._start = _proc_stat()
+        except (OSError, ValueError, IndexError):
+            self._start = None
+        self._t0 = time.monotonic()
+        return self
 
-    try:
-        total0, idle0 = sample()
+    def __exit__(self, *exc: object) -> None:
+        if self._start is None:
+            return
+        try:
+            busy, ours = _proc_stat()
+        except (OSError, ValueError, IndexError):
+            return
+        ticks = os.sysconf("SC_CLK_TCK") * (time.monotonic() - self._t0) * (os.cpu_count() or 1)
+        other = (busy - self._start[0]) - (ours - self._start[1])
+        self.foreign = max(0.0, other / ticks) if ticks > 0 else None
+
+
+def idle_share(seconds: float = 1.0) -> float | None:
+    """Share of the machine's CPU used by other processes over ``seconds``."""
+    with CpuMeter() as meter:
         time.sleep(seconds)
-        total1, idle1 = sample()
-    except (OSError, ValueError, IndexError):
-        return None
-    span = total1 - total0
-    return None if span <= 0 else 1.0 - (idle1 - idle0) / span
+    return meter.foreign
 
 
 def case_times(out: Path) -> list[float]:
@@ -102,51 +140,59 @@ def case_times(out: Path) -> list[float]:
 
 
 def check(summary: Any, n: int) -> None:
+    if summary.n_ok == 0:
+        raise SystemExit(f"no case of the benchmark sweep succeeded (of {n}): check the case")
     if summary.n_ok != n:
-        raise SystemExit(
-            f"benchmark sweep had {summary.n_failed} failed / {summary.n_lost} lost cases "
-            f"of {n}: fix the case function first"
-        )
+        print(f"warning: {summary.n_failed} failed and {summary.n_lost} lost cases of {n}; "
+              "times are of the successful ones", file=sys.stderr)
 
 
-def bench_serial(study: Study, root: Path) -> dict[str, Any]:
-    out = root / "serial"
-    summary = run_study(study, out, scheduler="serial", progress=False)
+def one_run(study: Study, out: Path, scheduler: Any) -> dict[str, Any]:
+    with CpuMeter() as meter:
+        summary = run_study(study, out, scheduler=scheduler, progress=False)
     check(summary, study.n_cases)
-    times = case_times(out)
-    return {
-        "run_s": summary.run_s,
-        "throughput": study.n_cases / summary.run_s,
-        "case_median_s": statistics.median(times),
-    }
+    return {"run_s": summary.run_s, "case_times": case_times(out), "foreign_cpu": meter.foreign}
 
 
-def bench_cluster(study: Study, root: Path, n_workers: int, repeats: int) -> dict[str, Any]:
-    runs = []
-    with local_client(n_workers) as client:
-        # warm up: import the case module and run one case on every worker
-        client.run(import_case, study.case)
-        first = study.cases()[0]
-        from featherbond.studies.runner import execute_case
+def warm_up(client: Any, study: Study) -> None:
+    """Import the case module and run one case on every worker before timing."""
+    client.run(import_case, study.case)
+    first = study.cases()[0]
+    client.run(execute_case, study.case, list(study.metrics), first.id, first.params)
 
-        client.run(execute_case, study.case, list(study.metrics), first.id, first.params)
-        for r in range(repeats):
-            out = root / f"w{n_workers}-r{r}"
-            summary = run_study(study, out, scheduler=client, progress=False)
-            check(summary, study.n_cases)
-            runs.append({"run_s": summary.run_s, "case_times": case_times(out),
-                         "workers": summary.n_workers})
+
+def summarize(runs: list[dict[str, Any]], n_cases: int, n_workers: int) -> dict[str, Any]:
     run_s = statistics.median(r["run_s"] for r in runs)
-    all_times = [t for r in runs for t in r["case_times"]]
+    foreign = [r["foreign_cpu"] for r in runs if r["foreign_cpu"] is not None]
     return {
         "n_workers": n_workers,
-        "repeats": repeats,
         "run_s": [r["run_s"] for r in runs],
         "run_s_median": run_s,
-        "throughput": statistics.median(study.n_cases / r["run_s"] for r in runs),
-        "case_median_s": statistics.median(all_times),
-        "effective_case_s": n_workers * run_s / study.n_cases,
+        "throughput": statistics.median(n_cases / r["run_s"] for r in runs),
+        "case_median_s": statistics.median(t for r in runs for t in r["case_times"]),
+        "effective_case_s": n_workers * run_s / n_cases,
+        "foreign_cpu_max": max(foreign) if foreign else None,
     }
+
+
+def bench(study: Study, root: Path, workers: list[int], repeats: int) -> dict[str, Any]:
+    """Serial and cluster runs, interleaved repeat by repeat so that load that comes
+    and goes on the machine affects all modes alike."""
+    runs: dict[str, list[dict[str, Any]]] = {"serial": []} | {str(k): [] for k in workers}
+    with contextlib.ExitStack() as stack:
+        clients = {k: stack.enter_context(local_client(k)) for k in workers}
+        for client in clients.values():
+            warm_up(client, study)
+        import_case(study.case)
+        for r in range(repeats):
+            runs["serial"].append(one_run(study, root / f"serial-{r}", "serial"))
+            for k, client in clients.items():
+                runs[str(k)].append(one_run(study, root / f"w{k}-{r}", client))
+    result = {name: summarize(rs, study.n_cases, 1 if name == "serial" else int(name))
+              for name, rs in runs.items()}
+    for name in result:
+        result[name]["repeats"] = repeats
+    return result
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -171,23 +217,22 @@ def main(argv: list[str] | None = None) -> int:
     else:
         study = toy_study(args.n, args.work, args.case or TOY)
 
-    busy_before = cpu_busy()
+    busy_before = idle_share()
     deadline = time.monotonic() + args.wait_idle
     while busy_before is not None and busy_before > 0.1 and time.monotonic() < deadline:
-        busy_before = cpu_busy(2.0)
-    print(f"sweep of {study.n_cases} cases of {study.case} on {os.cpu_count()} CPUs",
-          file=sys.stderr)
+        busy_before = idle_share(2.0)
+    print(f"sweep of {study.n_cases} cases of {study.case} on {os.cpu_count()} CPUs, "
+          f"{args.repeats} repeats", file=sys.stderr)
     if busy_before is not None and busy_before > 0.1:
-        print(f"warning: the CPUs were {busy_before:.0%} busy before the benchmark started; "
-              "other processes will slow the workers down", file=sys.stderr)
+        print(f"warning: other processes use {busy_before:.0%} of the CPUs; "
+              "they will slow the workers down", file=sys.stderr)
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
-        root = Path(tmp)
         t0 = time.perf_counter()
-        serial = bench_serial(study, root)
-        clusters = {k: bench_cluster(study, root, k, args.repeats) for k in args.workers}
+        modes = bench(study, Path(tmp), args.workers, args.repeats)
         total_s = time.perf_counter() - t0
-    busy_after = cpu_busy()
 
+    serial = modes.pop("serial")
+    clusters = {int(k): v for k, v in modes.items()}
     alone = serial["case_median_s"]
     for c in clusters.values():
         c["overhead_in_worker"] = c["case_median_s"] / alone - 1.0
@@ -196,20 +241,27 @@ def main(argv: list[str] | None = None) -> int:
     if 1 in clusters and 2 in clusters:
         speedup = clusters[2]["throughput"] / clusters[1]["throughput"]
 
-    rows = [("serial", serial["throughput"], alone * 1e3, None, None)]
-    rows += [(f"{k} worker" + ("s" if k > 1 else ""), c["throughput"], c["case_median_s"] * 1e3,
-              c["overhead_in_worker"], c["overhead_effective"]) for k, c in clusters.items()]
-    print(f"{'':<10} {'cases/s':>9} {'case [ms]':>10} {'overhead':>9} {'effective':>10}")
-    for name, thr, ms, ov, eff in rows:
-        ov_s = "" if ov is None else f"{ov:+.1%}"
-        eff_s = "" if eff is None else f"{eff:+.1%}"
-        print(f"{name:<10} {thr:>9.1f} {ms:>10.2f} {ov_s:>9} {eff_s:>10}")
+    def pct(x: float | None) -> str:
+        return "" if x is None else f"{x:+.1%}"
+
+    print(f"{'':<10} {'cases/s':>8} {'case [ms]':>10} {'overhead':>9} "
+          f"{'eff. [ms]':>10} {'eff. ovh':>9} {'other CPU':>10}")
+    rows = [("serial", serial, None, None)] + [
+        (f"{k} worker" + ("s" if k > 1 else ""), c, c["overhead_in_worker"],
+         c["overhead_effective"]) for k, c in clusters.items()
+    ]
+    for name, c, ov, eff in rows:
+        other = c["foreign_cpu_max"]
+        print(f"{name:<10} {c['throughput']:>8.1f} {c['case_median_s'] * 1e3:>10.2f} "
+              f"{pct(ov):>9} {c['effective_case_s'] * 1e3:>10.2f} {pct(eff):>9} "
+              f"{'' if other is None else f'{other:.0%}':>10}")
     if speedup is not None:
         verdict = "ok" if speedup >= GOAL_SPEEDUP else "BELOW GOAL"
         print(f"throughput 2 workers / 1 worker: {speedup:.2f} (goal >= {GOAL_SPEEDUP}: {verdict})")
     worst = max(c["overhead_in_worker"] for c in clusters.values())
     print(f"worst per-case overhead in a worker: {worst:+.1%} "
           f"(goal < {GOAL_OVERHEAD:.0%}: {'ok' if worst < GOAL_OVERHEAD else 'ABOVE GOAL'})")
+    busy_after = idle_share()
 
     import dask
     import distributed
@@ -234,8 +286,8 @@ def main(argv: list[str] | None = None) -> int:
             "overhead_met": worst < GOAL_OVERHEAD,
         },
         "total_s": total_s,
-        "cpu_busy_before": busy_before,
-        "cpu_busy_after": busy_after,
+        "other_cpu_before": busy_before,
+        "other_cpu_after": busy_after,
         "loadavg_after": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -19,7 +19,8 @@ Inputs
 ------
 ``inputs`` maps input names to a number, an expression of ``t`` (``"25*if_else(t>1,1,0)"``,
 exact), or any callable ``u(t)`` (e.g. a gust), sampled every ``input_dt`` and linearly
-interpolated. Inputs not given keep their nominal (declared default) value, else zero.
+interpolated (a callable with an ``expression()`` method returning an expression of ``t``
+is used exactly instead). Inputs not given keep their nominal (declared default) value, else zero.
 """
 
 from __future__ import annotations
@@ -386,6 +387,7 @@ def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | No
         input_dt = max((t1 - t0) / 4000.0, 1e-4)
     samples = np.arange(t0, t1 + 2 * input_dt, input_dt)
     items = []
+    shared: dict[int, Any] = {}  # one interpolant per distinct callable
     for name in s.inputs:
         spec = given.get(name, s.input_nominal.get(name, 0.0))
         if isinstance(spec, (int, float)) and not isinstance(spec, bool):
@@ -399,6 +401,13 @@ def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | No
                 raise UnknownElementError(f"input {name}: expression may use only t, not "
                                           f"{bad[0]!r}", elements=[name])
             items.append(ex.evaluate(lambda _n: t, casadi_backend()))
+        elif callable(spec) and hasattr(spec, "expression") and \
+                isinstance(spec.expression(), str):
+            # an exact expression of t offered by the signal itself (e.g. a 1-cos gust)
+            ex = parse(spec.expression(), where=f"input {name}")
+            items.append(ex.evaluate(lambda _n: t, casadi_backend()))
+        elif callable(spec) and id(spec) in shared:
+            items.append(shared[id(spec)])
         elif callable(spec):
             vals = np.asarray(spec(samples), dtype=float).reshape(-1)
             if vals.size == 1:
@@ -407,7 +416,8 @@ def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | No
                 raise ParameterError(f"input {name}: the callable must return finite values "
                                      f"of the shape of t", parameter=name)
             interp = ca.interpolant(f"u_{len(items)}", "linear", [samples], vals)
-            items.append(interp(t))
+            shared[id(spec)] = interp(t)
+            items.append(shared[id(spec)])
         else:
             raise ParameterError(f"input {name}: cannot use {type(spec).__name__} as an input",
                                  parameter=name)

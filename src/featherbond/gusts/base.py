@@ -101,6 +101,15 @@ class Gust(ABC):
     def _evaluate(self, t: FloatArray) -> FloatArray:
         """Return the velocity (m/s) at the float64 times ``t`` (any shape), vectorised."""
 
+    def expression(self, t: str = "t") -> str | None:
+        """The gust as an exact expression of ``t`` in featherbond's expression language
+        (``if_else``, ``cos``, ``min``, ...), or ``None`` when it has none (turbulence).
+
+        A simulator uses it instead of sampling the gust, so the solver sees the exact
+        signal. It must agree with ``__call__`` everywhere.
+        """
+        return None
+
     # -- combinators -------------------------------------------------------------------------
 
     def delayed(self, tau: float) -> Gust:
@@ -166,6 +175,9 @@ class ZeroGust(Gust):
     def _evaluate(self, t: FloatArray) -> FloatArray:
         return np.zeros_like(t)
 
+    def expression(self, t: str = "t") -> str | None:
+        return "0.0"
+
     def __repr__(self) -> str:
         return "ZeroGust()"
 
@@ -189,6 +201,9 @@ class DelayedGust(Gust):
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         return self.gust.sample(t - self.tau)
+
+    def expression(self, t: str = "t") -> str | None:
+        return self.gust.expression(f"({t} - {self.tau!r})")
 
     def delayed(self, tau: float) -> Gust:
         return DelayedGust(self.gust, self.tau + check_finite("tau", tau))
@@ -216,6 +231,10 @@ class ScaledGust(Gust):
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         return self.k * self.gust.sample(t)
+
+    def expression(self, t: str = "t") -> str | None:
+        inner = self.gust.expression(t)
+        return None if inner is None else f"{self.k!r}*({inner})"
 
     def __repr__(self) -> str:
         return f"ScaledGust({self.gust!r}, k={self.k!r})"
@@ -247,6 +266,12 @@ class SumGust(Gust):
         for g in self.terms:
             total = total + g.sample(t)
         return total
+
+    def expression(self, t: str = "t") -> str | None:
+        parts = [g.expression(t) for g in self.terms]
+        if any(p is None for p in parts):
+            return None
+        return " + ".join(f"({p})" for p in parts)
 
     def __repr__(self) -> str:
         return "SumGust([" + ", ".join(repr(g) for g in self.terms) + "])"

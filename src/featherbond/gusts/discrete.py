@@ -30,6 +30,9 @@ class StepGust(Gust):
         self.amplitude = check_finite("amplitude", amplitude)
         self.t_start = check_finite("t_start", t_start)
 
+    def expression(self, t: str = "t") -> str | None:
+        return f"if_else({t} < {self.t_start!r}, 0.0, {self.amplitude!r})"
+
     def _evaluate(self, t: FloatArray) -> FloatArray:
         return np.where(t >= self.t_start, self.amplitude, 0.0)
 
@@ -57,6 +60,10 @@ class RampGust(Gust):
         self.amplitude = check_finite("amplitude", amplitude)
         self.t_start = check_finite("t_start", t_start)
         self.rise_time = check_positive("rise_time", rise_time)
+
+    def expression(self, t: str = "t") -> str | None:
+        return (f"{self.amplitude!r}*min(max(({t} - {self.t_start!r})/{self.rise_time!r}, 0.0),"
+                f" 1.0)")
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         frac = np.clip((t - self.t_start) / self.rise_time, 0.0, 1.0)
@@ -88,6 +95,11 @@ class PulseGust(Gust):
         self.amplitude = check_finite("amplitude", amplitude)
         self.t_start = check_finite("t_start", t_start)
         self.duration = check_positive("duration", duration)
+
+    def expression(self, t: str = "t") -> str | None:
+        end = self.t_start + self.duration
+        return (f"if_else({t} < {self.t_start!r}, 0.0, "
+                f"if_else({t} < {end!r}, {self.amplitude!r}, 0.0))")
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         inside = (t >= self.t_start) & (t < self.t_start + self.duration)
@@ -160,6 +172,14 @@ class OneMinusCosineGust(Gust):
         """Time (s) from onset to the peak (``hold=True``) or back to zero (``hold=False``)."""
         factor = 1.0 if self.hold else 2.0
         return factor * self.length_m / self.airspeed
+
+    def expression(self, t: str = "t") -> str | None:
+        x = f"({self.airspeed!r}*({t} - {self.t_start!r}))"
+        dm, vm = self.length_m, self.amplitude
+        shape = f"0.5*{vm!r}*(1 - cos({np.pi!r}*{x}/{dm!r}))"
+        after = repr(vm) if self.hold else "0.0"
+        x_end = dm if self.hold else 2.0 * dm
+        return f"if_else({x} < 0.0, 0.0, if_else({x} > {x_end!r}, {after}, {shape}))"
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         x = self.airspeed * (t - self.t_start)
