@@ -132,7 +132,7 @@ def dc_motor(v: float = 7.2, r: float = 5.1, l_: float = 1e-3, k: float = 0.0081
     g.connect("K.2", "w")
     g.connect("w", "J")
     g.connect("w", "B")
-    g.connect("load", "w")
+    g.connect("w", "load")  # a load torque takes power from the rotor
     g.output("current", "La.f")
     g.output("speed", "J.f")
     return g
