@@ -484,7 +484,9 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         quad = ca.substitute(_quad, s.u, uexpr) if _quad is not None else None
     else:
         ode, quad = s.f, _quad
-    atol_arr = np.broadcast_to(np.asarray(atol, dtype=float), (s.n_states,))
+    atol_in = np.asarray(atol, dtype=float)
+    atol_arr = atol_in if atol_in.size == s.n_states and atol_in.ndim == 1 else \
+        np.broadcast_to(atol_in.ravel()[:1], (s.n_states,))
     scale = None
     if atol_arr.size and np.ptp(atol_arr) > 0:
         ref = float(atol_arr.min())
@@ -496,11 +498,15 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         xsym, xinit, a_scalar = xs, xv / scale, ref
     else:
         xsym, xinit = s.x, xv
-        a_scalar = float(atol_arr[0]) if atol_arr.size else float(np.ravel(atol)[0])
+        a_scalar = float(atol_arr[0]) if atol_arr.size else \
+            float(atol_in.ravel()[0]) if atol_in.size else 1e-9
     pb = Problem(xsym, s.t, s.p, ode, model.param_values, xinit, grid, rtol, a_scalar,
                  max_steps, quad)
     solver = SOLVERS[method]()
-    t, x, status, message, stats = solver.run(pb)
+    if s.n_states == 0:  # a purely algebraic model: nothing to integrate
+        t, x, status, message, stats = grid, np.zeros((0, grid.size)), 0, "no states", {}
+    else:
+        t, x, status, message, stats = solver.run(pb)
     if scale is not None:
         x = x * scale[:, None]
     # divergence: the first time a state leaves the finite, bounded range

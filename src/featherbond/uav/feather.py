@@ -26,6 +26,12 @@ Sign convention: velocities and displacements positive in the gust's direction (
 the flap opens the vent for either sign of deflection, ``s(x) = tanh((sqrt(x^2 + eps^2)
 - eps)/x_open)``, ``eps = 0.05 x_open``.
 
+Frame: the feather's base is taken as fixed in the wing and the wing as still in the
+feather's own dynamics: its excitation is the gust velocity at its station, and the
+reaction of the 18 g flap on the 0.4 kg wing is neglected. The feather acts on the
+vehicle only through its vent (the wing's load), which is the effect the paper studies.
+The wing's load is computed on its whole area; an open feather removes its share.
+
 Controller: ``K = assist k_c / Bl`` so that, at rest, the voice coil cancels the
 fraction ``assist`` of the coil suspension stiffness: the feather opens further under
 the same gust. The loop is local: it uses only this feather's own sensor.
