@@ -152,3 +152,14 @@ def test_save_mat_is_readable_by_scipy(tmp_path):
     np.testing.assert_allclose(d["C"], lin.C)
     names = [str(np.asarray(s).ravel()[0]) for s in np.asarray(d["states"]).ravel()]
     assert names == lin.states
+
+
+def test_to_control_keeps_dotted_names_as_double_underscores():
+    from featherbond.bondgraph.linearize import LinearModel
+
+    lin = LinearModel(np.array([[-1.0]]), np.array([[1.0]]), np.array([[2.0]]),
+                      np.zeros((1, 1)), ["p_a.m"], ["a.u"], ["a.y"], "sys.x")
+    ss = lin.to_control()
+    assert ss.input_labels == ["a__u"] and ss.output_labels == ["a__y"]
+    resp = lin.step_response(np.linspace(0, 10, 101))
+    assert np.asarray(resp.outputs).ravel()[-1] == pytest.approx(2.0, rel=1e-3)

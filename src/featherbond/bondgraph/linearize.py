@@ -17,6 +17,11 @@ from .compile import CompiledModel
 from .errors import UnknownElementError
 
 
+def control_name(name: str) -> str:
+    """A featherbond dotted name as a python-control signal name (dots -> ``__``)."""
+    return name.replace(".", "__")
+
+
 @dataclass
 class LinearModel:
     """A linear state-space model with named states, inputs and outputs."""
@@ -85,12 +90,19 @@ class LinearModel:
                 "lhp": int((~origin & ~rhp).sum()), "total": int(lam.size)}
 
     def to_control(self) -> Any:
-        """A python-control ``StateSpace`` with the signal names."""
+        """A python-control ``StateSpace`` with the signal names.
+
+        python-control reserves ``.`` for addressing subsystems (``'P.u[0]'``), so the
+        dots of featherbond's dotted names become ``__`` (``wing_r.gust`` ->
+        ``wing_r__gust``); :func:`control_name` does the same to a single name.
+        """
         import control
 
-        return control.ss(self.A, self.B, self.C, self.D, states=list(self.states),
-                          inputs=list(self.inputs), outputs=list(self.outputs),
-                          name=self.name)
+        return control.ss(self.A, self.B, self.C, self.D,
+                          states=[control_name(n) for n in self.states],
+                          inputs=[control_name(n) for n in self.inputs],
+                          outputs=[control_name(n) for n in self.outputs],
+                          name=control_name(self.name))
 
     def step_response(self, t: Any, input: int | str = 0, output: int | str = 0) -> Any:
         """Step response (python-control ``TimeResponseData``) from one input to one output."""

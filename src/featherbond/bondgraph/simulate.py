@@ -504,7 +504,8 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
                  max_steps, quad)
     solver = SOLVERS[method]()
     if s.n_states == 0:  # a purely algebraic model: nothing to integrate
-        t, x, status, message, stats = grid, np.zeros((0, grid.size)), 0, "no states", {}
+        stats: dict[str, Any] = {}
+        t, x, status, message = grid, np.zeros((0, grid.size)), 0, "no states"
     else:
         t, x, status, message, stats = solver.run(pb)
     if scale is not None:

@@ -316,7 +316,10 @@ def local_client(
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=None,
+            # no dashboard; the scheduler's small HTTP server (health, metrics) gets a
+            # free loopback port instead of 8787, so several clusters can coexist
+            dashboard_address="127.0.0.1:0",
+            scheduler_kwargs={"dashboard": False},
             silence_logs=logging.CRITICAL,
             env=env,
         )
@@ -400,19 +403,20 @@ def _run_dask(study: Study, todo: list[Case], rec: _Recorder, client: Client) ->
     from distributed.scheduler import KilledWorker
 
     token = uuid.uuid4().hex[:8]
-    futures = {}
-    for case in todo:
-        fut = client.submit(
-            execute_case,
-            study.case,
-            list(study.metrics),
-            case.id,
-            case.params,
-            key=f"{study.name}-case-{case.id}-{token}",
-            pure=False,
-            retries=0,
-        )
-        futures[fut] = case
+    n = len(todo)
+    # one client.map call: one graph update on the scheduler instead of one per case
+    submitted = client.map(
+        execute_case,
+        [study.case] * n,
+        [list(study.metrics)] * n,
+        [case.id for case in todo],
+        [case.params for case in todo],
+        key=[f"{study.name}-case-{case.id}-{token}" for case in todo],
+        pure=False,
+        retries=0,
+    )
+    futures = dict(zip(submitted, todo, strict=True))
+    del submitted
     try:
         for fut in as_completed(list(futures), loop=client.loop):
             case = futures.pop(fut)

@@ -71,25 +71,15 @@ def case_file(out: str | Path, case_id: str) -> Path:
     return cases_dir(out) / f"{case_id}.json"
 
 
-def _fsync_dir(path: Path) -> None:
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:  # pragma: no cover - e.g. not supported on this platform
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover
-        pass
-    finally:
-        os.close(fd)
-
-
 def write_json_atomic(path: str | Path, data: Any) -> Path:
     """Write ``data`` as JSON to ``path`` atomically.
 
     The JSON goes to a temporary file in the same directory, which is flushed,
-    fsync'ed and then renamed over ``path`` with :func:`os.replace`; the directory
-    is fsync'ed too. Readers see either the old file, no file, or the whole new one.
+    fsync'ed and then renamed over ``path`` with :func:`os.replace`. Readers see
+    either the old file, no file, or the whole new one; a killed process leaves at
+    most a temporary file. The directory itself is not fsync'ed (that would double
+    the cost of a record): after a machine crash the newest renames may be
+    missing, so those cases run again, but no record is ever truncated.
 
     Parameters
     ----------
@@ -119,7 +109,6 @@ def write_json_atomic(path: str | Path, data: Any) -> Path:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
-    _fsync_dir(target.parent)
     return target
 
 
@@ -169,7 +158,7 @@ def make_record(
         "metrics": dict(metrics),
         "wall_s": wall_s,
         "worker": worker,
-        "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="milliseconds"),
+        "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="milliseconds"),
     }
     record.update(extra)
     return record

@@ -1,0 +1,355 @@
+"""The ``featherbond`` command line.
+
+::
+
+    featherbond reproduce [--out DIR] [--feathers-per-wing N] [--only fig12 fig14 ...]
+                          [--set section.name=value ...] [--quick]
+    featherbond simulate  [--feathers-per-wing N] [--t-end T] [--gust 25] [--out FILE.csv]
+    featherbond linearize [--feathers-per-wing N] --out ss.npz [--mat ss.mat]
+                          [--inputs NAME ...] [--outputs NAME ...]
+    featherbond draw      SUBSYSTEM --out FILE.svg
+    featherbond sweep     SPEC.toml [--scheduler ADDRESS] [--out DIR]
+
+Errors of the library (:class:`featherbond.bondgraph.errors.BondGraphError` and its
+subclasses, and study-file errors) are printed as one line on stderr, exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from . import __version__
+from .bondgraph.errors import BondGraphError
+
+SUBSYSTEMS = ("body", "motor", "mechanism", "wing", "feather", "vehicle")
+
+
+class CLIError(Exception):
+    """A usage problem found after parsing (printed like a library error, exit code 2)."""
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip() or type(exc).__name__
+    parts = [p.strip().lstrip("- ").strip() for p in text.splitlines() if p.strip()]
+    return "; ".join(parts)
+
+
+def _setup_from(args: argparse.Namespace) -> Any:
+    from .studies.paper import PaperSetup
+    from .uav.params import parse_assignments
+
+    setup = PaperSetup.quick() if getattr(args, "quick", False) else PaperSetup()
+    if getattr(args, "feathers_per_wing", None) is not None:
+        setup = setup.with_values({"paper.feathers_per_wing": args.feathers_per_wing})
+    if getattr(args, "vehicle", None):
+        setup = dataclasses.replace(setup, vehicle_file=str(args.vehicle))
+    sets = list(getattr(args, "set", None) or [])
+    paper_sets = {}
+    vehicle_sets = []
+    for item in sets:
+        key, sep, val = item.partition("=")
+        if sep and key.strip().startswith("paper."):
+            paper_sets[key.strip()] = val.strip()
+        else:
+            vehicle_sets.append(item)
+    if paper_sets:
+        setup = setup.with_values(paper_sets)
+    if vehicle_sets:
+        setup = setup.with_values(parse_assignments(vehicle_sets))
+    setup.validate()
+    setup.params()  # check the overrides now, before any work
+    return setup
+
+
+def _params_from(args: argparse.Namespace) -> Any:
+    from .uav import VehicleParameters
+    from .uav.params import parse_assignments
+
+    p = VehicleParameters.load(getattr(args, "vehicle", None))
+    sets = getattr(args, "set", None)
+    return p.override(parse_assignments(list(sets))) if sets else p
+
+
+def _progress(args: argparse.Namespace) -> bool | None:
+    return False if getattr(args, "no_progress", False) else None
+
+
+# ------------------------------------------------------------------------------------------
+def _fmt(v: Any, digits: int = 3) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, list):
+        return " : ".join(_fmt(x, digits) for x in v)
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def _headline_text(h: dict[str, Any]) -> str:
+    p = h["paper"]
+    rows = [("z without GMS (m)", p["z_no_gms_m"], h.get("z_no_gms_m")),
+            ("z with GMS (m)", p["z_gms_m"], h.get("z_gms_m")),
+            ("mitigation (%)", p["mitigation_pct"], h.get("mitigation_pct")),
+            ("roll without GMS (rad)", p["roll_no_gms_rad"], h.get("roll_no_gms_rad")),
+            ("roll with GMS (rad)", p["roll_gms_rad"], h.get("roll_gms_rad")),
+            ("coil current peaks (A)", "35:25:15", h.get("current_peaks_A")),
+            ("current ratio", p["current_ratio"], h.get("current_ratio")),
+            ("model order", p["order"], h.get("order")),
+            ("A / B / C", "132x132 / 132x34 / 34x132",
+             " / ".join("x".join(map(str, h.get(k) or [])) for k in ("A_shape", "B_shape",
+                                                                       "C_shape"))),
+            ("poles at origin / RHP", f"{p['poles_origin']} / {p['poles_rhp']}",
+             f"{_fmt(h.get('poles_origin'))} / {_fmt(h.get('poles_rhp'))}"),
+            ("unstable", p["unstable"], h.get("unstable")),
+            ("top wing rate (rad/s)", f"about {p['wing_top_angular_velocity_rad_s']:g}",
+             h.get("wing_omega_max_rad_s")),
+            ("flapping frequency (Hz)", "not stated", h.get("flapping_frequency_hz"))]
+    w = max(len(r[0]) for r in rows)
+    lines = [f"{'':{w}}  {'paper':>26}  {'ours':>26}"]
+    lines += [f"{a:{w}}  {_fmt(b):>26}  {_fmt(c):>26}" for a, b, c in rows]
+    return "\n".join(lines)
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from .report import reproduce
+
+    setup = _setup_from(args)
+    t0 = time.perf_counter()
+    quiet = args.quiet
+
+    def log(msg: str) -> None:
+        if not quiet:
+            print(msg, file=sys.stderr)
+
+    command = "featherbond " + " ".join(args.argv) if getattr(args, "argv", None) else ""
+    out = reproduce(setup, args.out, only=args.only, progress=_progress(args), log=log,
+                    command=command)
+    print(_headline_text(out.headline))
+    for note in out.results.notes():
+        print(f"incomplete: {note}")
+    print(f"report: {out.index}  ({time.perf_counter() - t0:.1f} s)")
+    return 0
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .studies.paper import PaperSetup
+    from .uav import Vehicle
+
+    p = _params_from(args)
+    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing)
+    setup = PaperSetup(gust_amplitude=args.gust, gust_length_m=args.gust_length,
+                       gust_t_start=args.gust_start, duration=args.t_end)
+    inputs = v.gust_inputs(setup.gust(p), side=args.side) if args.gust else None
+    r = v.simulate(args.t_end, inputs=inputs, n_out=args.n_out)
+    state = {0: "ok", -1: "solver failure", 1: "diverged"}.get(r.status, str(r.status))
+    print(f"{v.system.n_states} states, {args.feathers_per_wing} feathers per wing, "
+          f"{args.t_end:g} s: {state} ({r.message}) in {r.wall_time:.2f} s")
+    for name in ("body.z", "body.roll", f"wing_{args.side}.load"):
+        y = np.asarray(r[name])
+        print(f"  peak |{name}| = {float(np.max(np.abs(y))):.4g}")
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        r.to_csv(str(args.out))
+        print(f"wrote {args.out}")
+    return 0 if r.status == 0 else 1
+
+
+def cmd_linearize(args: argparse.Namespace) -> int:
+    from .uav import Vehicle
+
+    p = _params_from(args)
+    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing)
+    inputs = args.inputs or v.controllable_inputs
+    outputs = args.outputs or v.conjugate_outputs
+    lin = v.linearize(inputs=inputs, outputs=outputs)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    lin.save_npz(str(args.out))
+    if args.mat:
+        lin.save_mat(str(args.mat))
+    c = lin.pole_counts()
+    sh = lin.shapes
+    print(f"A {sh['A'][0]}x{sh['A'][1]}, B {sh['B'][0]}x{sh['B'][1]}, "
+          f"C {sh['C'][0]}x{sh['C'][1]}, D {sh['D'][0]}x{sh['D'][1]}; poles: "
+          f"{c['origin']} at the origin, {c['rhp']} in the right half plane, {c['lhp']} left")
+    print(f"wrote {args.out}" + (f" and {args.mat}" if args.mat else ""))
+    return 0
+
+
+def cmd_draw(args: argparse.Namespace) -> int:
+    try:
+        from .bondgraph.draw import draw_svg
+    except ImportError as exc:
+        raise CLIError(f"drawing is not available: {exc}") from None
+    from .uav import body, build_vehicle, feather, mechanism, motor, wing
+
+    p = _params_from(args)
+    n = args.feathers_per_wing
+    graphs = {"body": lambda: body(p), "motor": lambda: motor(p),
+              "mechanism": lambda: mechanism(p),
+              "wing": lambda: wing(p, -1, n), "feather": lambda: feather(p, max(n, 1)),
+              "vehicle": lambda: build_vehicle(p, n)}
+    g = graphs[args.subsystem]()
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    draw_svg(g, args.out, flatten_components=args.flatten)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    try:
+        from .studies.runner import run_study
+        from .studies.spec import load_study
+    except ImportError as exc:
+        raise CLIError(f"parameter sweeps are not available yet (featherbond.studies.runner "
+                       f"could not be imported: {exc})") from None
+    study = load_study(args.spec)
+    out = args.out if args.out is not None else Path("results/studies") / study.name
+    summary = run_study(study, out, scheduler=args.scheduler, n_workers=args.workers,
+                        progress=not args.no_progress, retry_failed=args.retry_failed)
+    print(summary)
+    print(f"results: {summary.results}")
+    return 0
+
+
+# ------------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    from .report import SECTIONS
+
+    ap = argparse.ArgumentParser(
+        prog="featherbond",
+        description="Bond-graph model of a gust-mitigating flapping-wing UAV (Abbasi, "
+                    "Mahmood & Khaliq 2021): reproduce the paper, simulate, linearize, draw, "
+                    "sweep.")
+    ap.add_argument("--version", action="version", version=f"featherbond {__version__}")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    def vehicle_opts(sp: argparse.ArgumentParser, feathers_default: int | None = 8) -> None:
+        sp.add_argument("--feathers-per-wing", "-n", type=int, default=feathers_default,
+                        metavar="N", help="EM covert feathers per wing (0: without the GMS; "
+                                          "default %(default)s)")
+        sp.add_argument("--vehicle", metavar="FILE.toml", default=None,
+                        help="vehicle file (default: the packaged smartbird.toml)")
+        sp.add_argument("--set", action="append", default=[], metavar="section.name=value",
+                        help="override a vehicle-file value (repeatable)")
+
+    r = sub.add_parser("reproduce", help="run the paper's Section 4 and write the report",
+                       description="Run every scenario of the paper's Figs. 12-17, the "
+                                   "linearizations and the sensitivity study; write "
+                                   "index.html, PNG and SVG figures, CSVs and headline.json.")
+    r.add_argument("--out", "-o", type=Path, default=Path("results/paper"), metavar="DIR",
+                   help="output directory (default %(default)s)")
+    r.add_argument("--feathers-per-wing", "-n", type=int, default=None, metavar="N",
+                   help="feathers per wing of the GMS vehicle (default 8)")
+    r.add_argument("--vehicle", metavar="FILE.toml", default=None,
+                   help="vehicle file (default: the packaged smartbird.toml)")
+    r.add_argument("--only", nargs="+", choices=SECTIONS, metavar="FIG",
+                   help=f"make only these figures ({', '.join(SECTIONS)}); the sensitivity "
+                        "study runs only with 'sensitivity'")
+    r.add_argument("--set", action="append", default=[], metavar="section.name=value",
+                   help="override a vehicle-file value, or a scenario setting as "
+                        "paper.<field>=value (e.g. paper.duration=5); repeatable")
+    r.add_argument("--quick", action="store_true",
+                   help="short configuration for tests: 1.5 s, two sensitivity entries")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.add_argument("--quiet", "-q", action="store_true", help="no stage log on stderr")
+    r.set_defaults(func=cmd_reproduce)
+
+    s = sub.add_parser("simulate", help="simulate the vehicle under a 1-cosine gust",
+                       description="Simulate the vehicle under a 1-cosine gust on one wing "
+                                   "and print peak values; optionally write every signal "
+                                   "as CSV.")
+    vehicle_opts(s)
+    s.add_argument("--t-end", type=float, default=3.0, metavar="T",
+                   help="end time, s (default %(default)s)")
+    s.add_argument("--gust", type=float, default=25.0, metavar="M_S",
+                   help="peak gust speed, m/s (0: no gust; default %(default)s)")
+    s.add_argument("--gust-length", type=float, default=1.0, metavar="M",
+                   help="gust length, m (default %(default)s)")
+    s.add_argument("--gust-start", type=float, default=0.5, metavar="T0",
+                   help="gust onset, s (default %(default)s)")
+    s.add_argument("--side", choices=("l", "r"), default="r",
+                   help="wing the gust hits (default %(default)s)")
+    s.add_argument("--n-out", type=int, default=601, help="output points (default %(default)s)")
+    s.add_argument("--out", "-o", type=Path, default=None, metavar="FILE.csv",
+                   help="write every state, output and input as CSV")
+    s.set_defaults(func=cmd_simulate)
+
+    lz = sub.add_parser("linearize", help="linearize at the initial state; write A, B, C, D",
+                        description="Linearize the vehicle at its initial state and nominal "
+                                    "inputs; write A, B, C, D and the state, input and "
+                                    "output names (npz, optionally MATLAB .mat). Default: "
+                                    "the controllable inputs and their conjugate outputs "
+                                    "(the paper's B and C).")
+    vehicle_opts(lz)
+    lz.add_argument("--out", "-o", type=Path, required=True, metavar="SS.npz",
+                    help="output .npz file")
+    lz.add_argument("--mat", type=Path, default=None, metavar="SS.mat",
+                    help="also write a MATLAB .mat file")
+    lz.add_argument("--inputs", nargs="+", metavar="NAME", default=None,
+                    help="input names (default: the controllable inputs)")
+    lz.add_argument("--outputs", nargs="+", metavar="NAME", default=None,
+                    help="output names (default: the conjugate outputs)")
+    lz.set_defaults(func=cmd_linearize)
+
+    d = sub.add_parser("draw", help="draw a subsystem's bond graph as SVG (needs Graphviz)",
+                       description="Draw the bond graph of one subsystem as SVG with "
+                                   "Graphviz's dot.")
+    d.add_argument("subsystem", choices=SUBSYSTEMS, help="the subsystem to draw")
+    vehicle_opts(d)
+    d.add_argument("--out", "-o", type=Path, required=True, metavar="FILE.svg",
+                   help="output SVG file")
+    d.add_argument("--flatten", action="store_true",
+                   help="draw every element of the flattened model, not one box per component")
+    d.set_defaults(func=cmd_draw)
+
+    w = sub.add_parser("sweep", help="run (or resume) a parameter study on Dask",
+                       description="Run or resume a parameter study file (see docs/studies.md).")
+    w.add_argument("spec", type=Path, metavar="SPEC.toml", help="study file")
+    w.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="'serial', or the address of a Dask scheduler (default: a local "
+                        "cluster)")
+    w.add_argument("--out", "-o", type=Path, default=None, metavar="DIR",
+                   help="output directory (default results/studies/<study name>)")
+    w.add_argument("--workers", "-j", type=int, default=None,
+                   help="workers of the local cluster")
+    w.add_argument("--retry-failed", action="store_true", help="rerun the failed cases too")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.set_defaults(func=cmd_sweep)
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (0 ok, 1 a simulation that did not
+    finish, 2 an error, 3 a sweep's output directory locked by another run, 130
+    interrupted)."""
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(args_list)
+    args.argv = args_list
+    from .studies.spec import StudyError
+    from .studies.store import StoreLockedError
+
+    try:
+        return int(args.func(args))
+    except StoreLockedError as exc:
+        print(f"featherbond {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 3
+    except (BondGraphError, StudyError, CLIError, OSError) as exc:
+        print(f"featherbond {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"featherbond {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
