@@ -216,6 +216,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                         progress=not args.no_progress, retry_failed=args.retry_failed)
     print(summary)
     print(f"results: {summary.results}")
+    from .report.sweep import write_sweep_report
+    from .studies.store import collect
+
+    df = collect(out, study, write=False)
+    if len(df):
+        page = write_sweep_report(df, out, study.param_names, list(study.metrics), study.name)
+        print(f"report: {page}")
     return 0
 
 

@@ -31,17 +31,24 @@ def plot_metric(df: Any, x: str, y: str, hue: str | None = None) -> Any:
     return fig
 
 
-def write_sweep_report(df: Any, out: str | Path, title: str = "sweep") -> Path:
+def write_sweep_report(df: Any, out: str | Path, params: list[str], metrics: list[str],
+                       title: str = "sweep") -> Path:
     """Write ``out/report.html`` with a plot per metric and, when the table varies the
-    number of feathers per wing, the best number for each gust amplitude."""
+    number of feathers per wing, the best number for each gust amplitude.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The sweep table (:func:`featherbond.studies.store.collect`): a column per
+        parameter and per metric, ``status`` and ``message``.
+    params, metrics : list of str
+        The study's parameter and metric names.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    params = [c for c in df.columns if c.startswith("param.")]
-    metrics = [c for c in df.columns if c.startswith("metric.")]
-    flat = df.rename(columns={c: c.split(".", 1)[1] for c in params + metrics})
-    pnames = [c.split(".", 1)[1] for c in params]
-    mnames = [c.split(".", 1)[1] for c in metrics]
-    varied = [p for p in pnames if flat[p].nunique() > 1]
+    flat = df
+    mnames = [m for m in metrics if m in df]
+    varied = [p for p in params if p in df and df[p].nunique() > 1]
     x = "feathers_per_wing" if "feathers_per_wing" in varied else (varied[0] if varied else None)
     hue = next((p for p in varied if p != x), None)
     parts = [f"<h1>{html.escape(title)}</h1>",
@@ -52,7 +59,9 @@ def write_sweep_report(df: Any, out: str | Path, title: str = "sweep") -> Path:
         parts.append("<h2>Best number of feathers per wing</h2><table border=1 cellpadding=4>"
                      "<tr>" + "".join(f"<th>{html.escape(k)}</th>" for k in rows[0]) + "</tr>"
                      + "".join("<tr>" + "".join(f"<td>{v:.4g}</td>" for v in r.values())
-                               + "</tr>" for r in rows) + "</table>" if rows else "")
+                               + "</tr>" for r in rows) + "</table>"
+                     "<p>best: the number of feathers with the largest mean mitigation; knee: "
+                     "the smallest number within 95 % of it.</p>" if rows else "")
     if x is not None:
         for m in mnames:
             if flat[m].dtype.kind not in "fi":

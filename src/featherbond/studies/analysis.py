@@ -22,7 +22,7 @@ def best_feathers(df: Any, metric: str = "mitigation_pct", by: str = "gust_ampli
     """
     ok = df[df["status"] == "ok"] if "status" in df else df
     rows: list[dict[str, float]] = []
-    groups = ok.groupby(by) if by in ok else [(np.nan, ok)]
+    groups = ok.groupby(by) if by in ok and by != "feathers_per_wing" else [(np.nan, ok)]
     for key, grp in groups:
         g = grp.groupby("feathers_per_wing")[metric].mean().sort_index()
         if g.empty:
