@@ -1,25 +1,28 @@
 """Benchmark of featherbond.studies: sweep throughput on Dask and per-case overhead.
 
 A sweep of ``--n`` cases (default 200) of a case function (default the toy damped
-oscillator doing a real SciPy ODE solve of about 30 ms per case, ``--work``) is run
+oscillator doing a real SciPy ODE solve of about 45 ms per case, ``--work``) is run
 
 * serially in this process (``scheduler="serial"``): the per-case time "alone";
-* on a local cluster of 1 and of 2 single-threaded worker processes, ``--repeats``
-  times each (default 3) on a warmed-up cluster.
+* on a local cluster of 1 and of 2 single-threaded worker processes (the cluster
+  ``run_study`` starts, warmed up), ``--repeats`` times each (default 3).
 
-Reported, medians over the repeats:
+The modes are interleaved repeat by repeat, and a run during which other processes
+used more than ``--max-other-cpu`` of the machine is redone, since the machine's
+speed drifts and other load slows the workers. Reported, medians over the repeats:
 
 * throughput (cases/s, from the first submission to the last record written) and
   the ratio 2 workers / 1 worker (goal >= 1.7 on a 2-core machine);
-* per-case overhead: the median time of a case inside the cluster (measured in the
-  worker around the case function) against the median time of the same cases run
-  serially in-process (goal < 10 %), and the "effective" time per case
-  (``workers * sweep time / cases``, which adds scheduling and recording).
+* per-case overhead (goal < 10 %): the median time of a case inside the cluster
+  sweeps (measured in the worker around the case function) against the median of
+  the serial sweep; the "effective" time per case (``workers * sweep time /
+  cases``, which adds scheduling and recording); and, paired case by case to
+  cancel drift, the same case run alone on a worker vs alone in-process.
 
 Usage::
 
     python benchmarks/sweep_bench.py [--case module:function] [--study FILE]
-        [--n 200] [--work 5] [--repeats 3] [--workers 1 2] [--out benchmarks/results/sweep.json]
+        [--n 200] [--work 8] [--repeats 3] [--workers 1 2] [--out benchmarks/results/sweep.json]
 
 ``--case`` selects another case function (e.g. the vehicle's); its parameters come
 from ``--study FILE`` (whose ``case`` it overrides), otherwise the toy's are used.
@@ -109,6 +112,7 @@ class CpuMeter:
 
     def __enter__(self) -> CpuMeter:
         self.foreign: float | None = None
+        self._start: tuple[int, int] | None
         try:
             self._start = _proc_stat()
         except (OSError, ValueError, IndexError):
@@ -161,6 +165,28 @@ def warm_up(client: Any, study: Study) -> None:
     client.run(execute_case, study.case, list(study.metrics), first.id, first.params)
 
 
+def paired_overhead(client: Any, study: Study, n: int = 20) -> dict[str, Any]:
+    """The same case alone in-process, alone on a worker, alone in-process again.
+
+    Interleaving case by case cancels the drift in machine speed that separate
+    runs suffer from; the ratio worker / in-process (median over ``n`` cases)
+    is the cost of running a case inside a worker, without any contention.
+    """
+    cases = study.cases()[:: max(1, study.n_cases // n)][:n]
+    ratios = []
+    for c in cases:
+        before = execute_case(study.case, study.metrics, c.id, c.params)["wall_s"]
+        fut = client.submit(execute_case, study.case, list(study.metrics), c.id, c.params,
+                            pure=False)
+        inside = fut.result()["wall_s"]
+        fut.release()
+        after = execute_case(study.case, study.metrics, c.id, c.params)["wall_s"]
+        ratios.append(inside / (0.5 * (before + after)))
+    quartiles = statistics.quantiles(ratios, n=4) if len(ratios) > 1 else ratios * 3
+    return {"n": len(ratios), "overhead": statistics.median(ratios) - 1.0,
+            "quartiles": [q - 1.0 for q in quartiles]}
+
+
 def summarize(runs: list[dict[str, Any]], n_cases: int, n_workers: int) -> dict[str, Any]:
     run_s = statistics.median(r["run_s"] for r in runs)
     foreign = [r["foreign_cpu"] for r in runs if r["foreign_cpu"] is not None]
@@ -171,27 +197,45 @@ def summarize(runs: list[dict[str, Any]], n_cases: int, n_workers: int) -> dict[
         "throughput": statistics.median(n_cases / r["run_s"] for r in runs),
         "case_median_s": statistics.median(t for r in runs for t in r["case_times"]),
         "effective_case_s": n_workers * run_s / n_cases,
+        "foreign_cpu": foreign,
         "foreign_cpu_max": max(foreign) if foreign else None,
     }
 
 
-def bench(study: Study, root: Path, workers: list[int], repeats: int) -> dict[str, Any]:
+def bench(
+    study: Study, root: Path, workers: list[int], repeats: int, max_other: float, attempts: int
+) -> dict[str, Any]:
     """Serial and cluster runs, interleaved repeat by repeat so that load that comes
-    and goes on the machine affects all modes alike."""
-    runs: dict[str, list[dict[str, Any]]] = {"serial": []} | {str(k): [] for k in workers}
+    and goes on the machine affects all modes alike. A run during which other
+    processes used more than ``max_other`` of the machine is redone (up to
+    ``attempts`` times in all; the last one is kept)."""
+    runs: dict[str, list[dict[str, Any]]] = {"serial": []}
+    runs.update({str(k): [] for k in workers})
     with contextlib.ExitStack() as stack:
         clients = {k: stack.enter_context(local_client(k)) for k in workers}
         for client in clients.values():
             warm_up(client, study)
         import_case(study.case)
+        schedulers: dict[str, Any] = {"serial": "serial"} | {str(k): c for k, c in clients.items()}
         for r in range(repeats):
-            runs["serial"].append(one_run(study, root / f"serial-{r}", "serial"))
-            for k, client in clients.items():
-                runs[str(k)].append(one_run(study, root / f"w{k}-{r}", client))
-    result = {name: summarize(rs, study.n_cases, 1 if name == "serial" else int(name))
-              for name, rs in runs.items()}
-    for name in result:
+            for name, scheduler in schedulers.items():
+                for attempt in range(1, attempts + 1):
+                    run = one_run(study, root / f"{name}-{r}-{attempt}", scheduler)
+                    if run["foreign_cpu"] is None or run["foreign_cpu"] <= max_other:
+                        break
+                    print(f"  {name} run {r + 1}: other processes used "
+                          f"{run['foreign_cpu']:.0%} of the CPUs, redoing", file=sys.stderr)
+                run["attempts"] = attempt
+                runs[name].append(run)
+        paired = paired_overhead(clients[min(clients)], study) if clients else None
+    result: dict[str, Any] = {
+        name: summarize(rs, study.n_cases, 1 if name == "serial" else int(name))
+        for name, rs in runs.items()
+    }
+    result["paired"] = paired
+    for name, rs in runs.items():
         result[name]["repeats"] = repeats
+        result[name]["attempts"] = [r["attempts"] for r in rs]
     return result
 
 
@@ -201,11 +245,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--study", type=Path, default=None,
                    help="study file giving the parameters (default: a toy sweep)")
     p.add_argument("--n", type=int, default=200, help="cases of the toy sweep (default 200)")
-    p.add_argument("--work", type=float, default=5.0,
-                   help="toy ODE work: natural periods integrated per case (default 5)")
+    p.add_argument("--work", type=float, default=8.0,
+                   help="toy ODE work: natural periods integrated per case (default 8, ~45 ms)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="JSON results file")
+    p.add_argument("--max-other-cpu", type=float, default=0.05, metavar="FRACTION",
+                   help="redo a run during which other processes used more than this "
+                        "share of the CPUs (default 0.05)")
+    p.add_argument("--attempts", type=int, default=4,
+                   help="runs at most per repeat and mode (default 4)")
     p.add_argument("--wait-idle", type=float, default=0.0, metavar="SECONDS",
                    help="first wait up to SECONDS for the CPUs to be less than 10%% busy")
     args = p.parse_args(argv)
@@ -228,10 +277,12 @@ def main(argv: list[str] | None = None) -> int:
               "they will slow the workers down", file=sys.stderr)
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
         t0 = time.perf_counter()
-        modes = bench(study, Path(tmp), args.workers, args.repeats)
+        modes = bench(study, Path(tmp), args.workers, args.repeats, args.max_other_cpu,
+                      args.attempts)
         total_s = time.perf_counter() - t0
 
     serial = modes.pop("serial")
+    paired = modes.pop("paired")
     clusters = {int(k): v for k, v in modes.items()}
     alone = serial["case_median_s"]
     for c in clusters.values():
@@ -259,8 +310,14 @@ def main(argv: list[str] | None = None) -> int:
         verdict = "ok" if speedup >= GOAL_SPEEDUP else "BELOW GOAL"
         print(f"throughput 2 workers / 1 worker: {speedup:.2f} (goal >= {GOAL_SPEEDUP}: {verdict})")
     worst = max(c["overhead_in_worker"] for c in clusters.values())
-    print(f"worst per-case overhead in a worker: {worst:+.1%} "
+    print(f"per-case overhead in the sweeps (worst): {worst:+.1%} "
           f"(goal < {GOAL_OVERHEAD:.0%}: {'ok' if worst < GOAL_OVERHEAD else 'ABOVE GOAL'})")
+    if paired is not None:
+        ok = paired["overhead"] < GOAL_OVERHEAD
+        q1, _, q3 = paired["quartiles"]
+        print(f"per-case overhead, same case alone in a worker vs in-process (paired, "
+              f"{paired['n']} cases): {paired['overhead']:+.1%} (quartiles {q1:+.1%} .. "
+              f"{q3:+.1%}; goal < {GOAL_OVERHEAD:.0%}: {'ok' if ok else 'ABOVE GOAL'})")
     busy_after = idle_share()
 
     import dask
@@ -279,11 +336,13 @@ def main(argv: list[str] | None = None) -> int:
         "serial": serial,
         "clusters": {str(k): c for k, c in clusters.items()},
         "speedup_2w_over_1w": speedup,
+        "paired_overhead": paired,
         "goals": {
             "speedup_2w_over_1w": GOAL_SPEEDUP,
             "overhead_in_worker": GOAL_OVERHEAD,
             "speedup_met": None if speedup is None else speedup >= GOAL_SPEEDUP,
-            "overhead_met": worst < GOAL_OVERHEAD,
+            "overhead_in_sweep_met": worst < GOAL_OVERHEAD,
+            "overhead_paired_met": None if paired is None else paired["overhead"] < GOAL_OVERHEAD,
         },
         "total_s": total_s,
         "other_cpu_before": busy_before,

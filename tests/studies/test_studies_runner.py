@@ -207,3 +207,20 @@ def test_study_file_path_is_accepted_and_study_json_is_written(tmp_path):
     assert summary.n_ok == 1 and summary.complete
     assert load_study(path).cases()[0].id in completed_ids(tmp_path / "out")
     assert (tmp_path / "out" / "study.json").exists()
+
+
+def test_command_line_runs_serially_and_reports_study_errors_with_exit_code_2(tmp_path, capsys):
+    from featherbond.studies.runner import main
+
+    good = tmp_path / "good.toml"
+    good.write_text(
+        f'[study]\nname = "g"\ncase = "{TOY}"\nmetrics = ["peak"]\n[vary]\nmass = [1.0, -1.0]\n'
+    )
+    assert main([str(good), "--out", str(tmp_path / "out"), "--scheduler", "serial",
+                 "--no-progress"]) == 0
+    assert "g: 2 cases, 0 skipped, 1 ok, 1 failed" in capsys.readouterr().out
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[study]\nname = "b"\ncase = "a:b"\nmetrics = ["m"]\n[vary]\nx = []\n')
+    assert main([str(bad), "--out", str(tmp_path / "bad"), "--scheduler", "serial"]) == 2
+    err = capsys.readouterr().err
+    assert "bad.toml, line 6, key 'vary.x'" in err and "empty" in err
