@@ -54,9 +54,12 @@ def write_sweep_report(df: Any, out: str | Path, params: list[str], metrics: lis
     parts = [f"<h1>{html.escape(title)}</h1>",
              f"<p>{len(df)} cases; {int((df['status'] == 'ok').sum())} ok, "
              f"{int((df['status'] != 'ok').sum())} failed.</p>"]
-    if x == "feathers_per_wing" and "mitigation_pct" in mnames:
-        rows = best_feathers(flat, by=hue) if hue else best_feathers(flat, by="feathers_per_wing")
-        parts.append("<h2>Best number of feathers per wing</h2><table border=1 cellpadding=4>"
+    metric = next((m for m in ("load_mitigation_pct", "mitigation_pct") if m in mnames), None)
+    if x == "feathers_per_wing" and metric is not None:
+        by = hue or "feathers_per_wing"
+        rows = best_feathers(flat, metric=metric, by=by)
+        parts.append(f"<h2>Best number of feathers per wing (by {html.escape(metric)})</h2>"
+                     "<table border=1 cellpadding=4>"
                      "<tr>" + "".join(f"<th>{html.escape(k)}</th>" for k in rows[0]) + "</tr>"
                      + "".join("<tr>" + "".join(f"<td>{v:.4g}</td>" for v in r.values())
                                + "</tr>" for r in rows) + "</table>"

@@ -26,7 +26,8 @@
 Metrics: ``peak_z_m``, ``peak_roll_rad``, ``peak_load_N`` (right wing), ``mitigation_pct``
 (of peak z against the same gust without GMS), ``load_mitigation_pct``,
 ``peak_coil_current_A``, ``gms_energy_J`` (the electrical energy the amplifiers deliver
-into the voice coils, the integral of ``|v i|``), ``t_stop`` and ``solver_status`` (0
+into the voice coils, the integral of ``max(v i, 0)``: energy the coils give back is not
+credited), ``t_stop`` and ``solver_status`` (0
 finished, -1 failed, 1 diverged). A run that does not finish raises, so the sweep
 records it as failed with the solver's message.
 """
@@ -142,7 +143,7 @@ def gust_case(params: Mapping[str, Any]) -> dict[str, float]:
     for s in ("l", "r"):
         for f in v.feather_names(s):
             currents.append(float(np.max(np.abs(r[f"{f}.coil_current"]))))
-            energy += float(np.trapezoid(np.abs(r[f"{f}.coil_power"]), r.t))
+            energy += float(np.trapezoid(np.maximum(r[f"{f}.coil_power"], 0.0), r.t))
     out["peak_coil_current_A"] = max(currents) if currents else 0.0
     out["gms_energy_J"] = energy
     if bool(params.get("baseline", True)):
