@@ -109,48 +109,36 @@ def assign_causality(flat: FlatModel) -> Causality:
             fe = elems[path]
             kind = fe.kind
             ports = fe.ports
-            if kind == "0":  # receives effort on exactly one bond
+            if kind in ("0", "1"):
+                # a 0-junction receives effort on exactly one bond (imposes it on the
+                # others); a 1-junction imposes effort on exactly one bond (the one whose
+                # flow it receives). "special" is that bond's state, imp() == special.
+                special = kind == "1"
                 states = [imp(path, b) for b in ports]
-                receivers = [b for b, s in zip(ports, states, strict=True) if s is False]
+                chosen = [b for b, s in zip(ports, states, strict=True) if s is special]
                 free = [b for b, s in zip(ports, states, strict=True) if s is None]
-                if len(receivers) > 1:
-                    names = [flat.bonds[b].name for b in receivers]
+                what = "receives an effort" if kind == "0" else "receives its flow"
+                if len(chosen) > 1:
+                    names = [flat.bonds[b].name for b in chosen]
+                    by = "efforts" if kind == "0" else "flows"
                     raise CausalityConflictError(
-                        f"0-junction {path} receives an effort from more than one bond "
-                        f"({', '.join(names)}): efforts imposed by "
-                        f"{', '.join(sorted({other(b, path) for b in receivers}))}",
-                        elements=[path] + [other(b, path) for b in receivers], bonds=names)
-                if len(receivers) == 1:
+                        f"{kind}-junction {path} {what} from more than one bond "
+                        f"({', '.join(names)}): {by} imposed by "
+                        f"{', '.join(sorted({other(b, path) for b in chosen}))}",
+                        elements=[path] + [other(b, path) for b in chosen], bonds=names)
+                if len(chosen) == 1:
                     for b in free:
-                        set_imposes(path, b, True, path, queue)
+                        set_imposes(path, b, not special, path, queue)
                 elif len(free) == 1:
-                    set_imposes(path, free[0], False, path, queue)
+                    set_imposes(path, free[0], special, path, queue)
                 elif len(free) == 0 and ports:
+                    hint = ("every bond takes its effort from it (e.g. only flow sources and "
+                            "inertias around it)" if kind == "0" else
+                            "every bond imposes an effort on it (e.g. only effort sources and "
+                            "compliances around it)")
+                    none = "receives no effort" if kind == "0" else "receives no flow"
                     raise CausalityConflictError(
-                        f"0-junction {path} receives no effort: every bond takes its effort "
-                        f"from it (e.g. only flow sources and inertias around it)",
-                        elements=[path] + [other(b, path) for b in ports],
-                        bonds=[flat.bonds[b].name for b in ports])
-            elif kind == "1":  # imposes effort on exactly one bond
-                states = [imp(path, b) for b in ports]
-                givers = [b for b, s in zip(ports, states, strict=True) if s is True]
-                free = [b for b, s in zip(ports, states, strict=True) if s is None]
-                if len(givers) > 1:
-                    names = [flat.bonds[b].name for b in givers]
-                    raise CausalityConflictError(
-                        f"1-junction {path} receives its flow from more than one bond "
-                        f"({', '.join(names)}): flows imposed by "
-                        f"{', '.join(sorted({other(b, path) for b in givers}))}",
-                        elements=[path] + [other(b, path) for b in givers], bonds=names)
-                if len(givers) == 1:
-                    for b in free:
-                        set_imposes(path, b, False, path, queue)
-                elif len(free) == 1:
-                    set_imposes(path, free[0], True, path, queue)
-                elif len(free) == 0 and ports:
-                    raise CausalityConflictError(
-                        f"1-junction {path} receives no flow: every bond imposes an effort "
-                        f"on it (e.g. only effort sources and compliances around it)",
+                        f"{kind}-junction {path} {none}: {hint}",
                         elements=[path] + [other(b, path) for b in ports],
                         bonds=[flat.bonds[b].name for b in ports])
             elif kind in TWO_PORTS:

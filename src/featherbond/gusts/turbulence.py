@@ -435,9 +435,9 @@ class _SampledTurbulence(Gust):
         length_m: float,
         airspeed: float,
         duration: float,
-        dt: float,
-        seed: int,
-        t_start: float,
+        dt: float = 0.01,
+        seed: int = 0,
+        t_start: float = 0.0,
     ) -> None:
         self.component = _check_component(component)
         self.sigma = check_nonnegative("sigma", sigma)
@@ -591,19 +591,6 @@ class DrydenTurbulence(_SampledTurbulence):
 
     _model_code = 1
 
-    def __init__(
-        self,
-        component: str,
-        sigma: float,
-        length_m: float,
-        airspeed: float,
-        duration: float,
-        dt: float = 0.01,
-        seed: int = 0,
-        t_start: float = 0.0,
-    ) -> None:
-        super().__init__(component, sigma, length_m, airspeed, duration, dt, seed, t_start)
-
     def _generate(self, rng: np.random.Generator, n: int) -> FloatArray:
         model = dryden_discrete_model(
             self.component, self.sigma, self.length_m, self.airspeed, self.dt
@@ -662,19 +649,6 @@ class VonKarmanTurbulence(_SampledTurbulence):
     """
 
     _model_code = 2
-
-    def __init__(
-        self,
-        component: str,
-        sigma: float,
-        length_m: float,
-        airspeed: float,
-        duration: float,
-        dt: float = 0.01,
-        seed: int = 0,
-        t_start: float = 0.0,
-    ) -> None:
-        super().__init__(component, sigma, length_m, airspeed, duration, dt, seed, t_start)
 
     def _generate(self, rng: np.random.Generator, n: int) -> FloatArray:
         n_freq = n // 2 + 1
