@@ -188,13 +188,16 @@ def cmd_draw(args: argparse.Namespace) -> int:
         from .bondgraph.draw import draw_svg
     except ImportError as exc:
         raise CLIError(f"drawing is not available: {exc}") from None
-    from .uav import body, build_vehicle, feather, mechanism, motor, wing
+    from .uav import build_vehicle, mechanism
+    from .uav.harness import body_harness, feather_harness, motor_harness, wing_harness
 
     p = _params_from(args)
     n = args.feathers_per_wing
-    graphs = {"body": lambda: body(p), "motor": lambda: motor(p),
+    # components with external ports are drawn in their harness, so that causality can
+    # be assigned and the causal strokes drawn
+    graphs = {"body": lambda: body_harness(p), "motor": lambda: motor_harness(p),
               "mechanism": lambda: mechanism(p),
-              "wing": lambda: wing(p, -1, n), "feather": lambda: feather(p, max(n, 1)),
+              "wing": lambda: wing_harness(p, n), "feather": lambda: feather_harness(p, max(n, 1)),
               "vehicle": lambda: build_vehicle(p, n)}
     g = graphs[args.subsystem]()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -8,7 +8,8 @@ and (10) of the paper)::
 
 Bond graph:
 
-* ``1_w`` (flap rate omega) carries the wing's inertia about the hinge, ``J_w``;
+* ``1_w`` (flap rate omega) carries the wing's rotational inertia ``J_w`` about its own
+  centre of mass (the mass at ``d`` adds ``m d^2`` about the hinge);
 * the wing's mass sits at ``d = l/2`` and moves with ``v_cg = w + side (y_r + d cos
   theta) p + d cos(theta) omega``: a 0-junction summing the body heave ``w`` (port
   ``heave``), the roll rate ``p`` through an MTF (port ``roll``) and the flap through the
