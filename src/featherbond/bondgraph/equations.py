@@ -211,6 +211,8 @@ class EquationSystem:
     loops: list[list[str]] = field(default_factory=list)
     graph: BondGraph | None = None
     input_nominal: dict[str, float] = field(default_factory=dict)
+    #: parameters given by expressions (e.g. ``1/k``) that carry a positivity rule
+    derived_params: list[tuple[str, Any]] = field(default_factory=list)
 
     @property
     def u0(self) -> np.ndarray:
@@ -250,8 +252,6 @@ class EquationSystem:
 
         Meant for small graphs: the symbolic simplification costs grow fast.
         """
-        if self.graph is None:
-            raise BondGraphError("to_sympy needs the system to come from derive(graph)")
         d = _Derivation(self.flat, self.causality, _SympySym())
         d.run()
         return d.f_vec, d.y_vec
@@ -808,8 +808,8 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
         storage_power=storage_power, loops=d.loops,
         graph=graph if isinstance(graph, BondGraph) else None,
         input_nominal=dict(d.input_nominal),
+        derived_params=list(d._derived_params),
     )
-    sysm.derived_params = d._derived_params  # type: ignore[attr-defined]
     _check_positive(sysm)
     return sysm
 
@@ -823,7 +823,7 @@ def _check_positive(sysm: EquationSystem) -> None:
     import casadi as ca
 
     vals = dict(zip(sysm.params, sysm.param_values, strict=True))
-    derived = dict(sysm.derived_params)  # type: ignore[attr-defined]
+    derived = dict(sysm.derived_params)
     signals = ca.vertcat(sysm.x, sysm.u, sysm.t)
     checked: list[tuple[str, str, float]] = []
     pending: list[tuple[str, str, Any]] = []

@@ -243,7 +243,6 @@ class CvodesBDF(Solver):
     def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
         n = len(pb.t_grid) - 1
         x0 = pb.x0.reshape(-1, 1)
-        q0 = None
         stats: dict[str, Any] = {}
         if n == 0:
             return pb.t_grid, x0, 0, "nothing to integrate", stats
@@ -279,7 +278,7 @@ class CvodesBDF(Solver):
             if pb.quad is not None:
                 stats["quad"] = np.zeros((pb.quad.numel(), 1))
             return pb.t_grid[:1], x0, -1, msg, stats
-        if q0 is None and pb.quad is not None and q is not None:
+        if pb.quad is not None and q is not None:
             stats["quad"] = np.hstack([np.zeros((q.shape[0], 1)), q])
         return pb.t_grid[:good + 1], np.hstack([x0, x]), -1, msg, stats
 
