@@ -128,6 +128,16 @@ def test_mitigation_equals_formula_from_the_same_json(headline: dict) -> None:
     assert headline["mitigation_pct"] == pytest.approx(expected, rel=1e-12, abs=1e-12)
 
 
+def test_gms_lowers_the_wing_load_and_the_pure_heave_displacement(headline: dict) -> None:
+    l0, l1 = headline["wing_load_peak_no_gms_N"], headline["wing_load_peak_gms_N"]
+    assert l1 < l0
+    assert headline["load_mitigation_pct"] == pytest.approx(100 * (1 - l1 / l0), rel=1e-12)
+    z0, z1 = headline["z_heave_no_gms_m"], headline["z_heave_gms_m"]
+    assert z1 < z0
+    assert headline["heave_mitigation_pct"] == pytest.approx(100 * (1 - z1 / z0), rel=1e-12)
+    assert headline["status"]["heave_gms"]["status"] == 0
+
+
 def test_current_peaks_ordered_and_proportional_to_the_gusts(headline: dict) -> None:
     i1, i2, i3 = headline["current_peaks_A"]
     assert i1 > i2 > i3 > 0

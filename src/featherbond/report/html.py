@@ -184,6 +184,18 @@ def _headline_rows(res: PaperResults, h: Mapping[str, Any]) -> list[tuple[str, .
                     if h.get("mitigation_note") else ""),
                  _diff(h.get("mitigation_pct"), PAPER["mitigation_pct"], points=True),
                  "100 (1 - z<sub>GMS</sub> / z<sub>no GMS</sub>) of the two peaks above"))
+    rows.append(("peak gust load on the right wing (N): without / with GMS", "not given",
+                 f"{num(h.get('wing_load_peak_no_gms_N'))} / {num(h.get('wing_load_peak_gms_N'))}"
+                 + flag("gust_no_gms", "gust_gms"),
+                 f"{num(h.get('load_mitigation_pct'))} % lower with GMS",
+                 "peak |wing_r.load| (the wing's 0-junction effort) in the two runs above"))
+    rows.append(("z displacement, gust on both wings (pure heave): without / with GMS (m)",
+                 "not given",
+                 f"{num(h.get('z_heave_no_gms_m'))} / {num(h.get('z_heave_gms_m'))}"
+                 + flag("heave_no_gms", "heave_gms"),
+                 f"{num(h.get('heave_mitigation_pct'))} % mitigation",
+                 "peak |body.z| with the same gust on both wings: no roll, so no tumbling "
+                 "blurs the comparison"))
     rows.append(("roll angle without GMS (rad)", num(PAPER["roll_no_gms_rad"]),
                  num(h.get("roll_no_gms_rad")) + flag("gust_no_gms"),
                  _diff(h.get("roll_no_gms_rad"), PAPER["roll_no_gms_rad"], "rad"),

@@ -87,6 +87,8 @@ SCENARIOS: dict[str, str] = {
     "gust_gms": "gust on the right wing, with the GMS",
     "gust_no_gms": "gust on the right wing, without the GMS (no feathers)",
     "fig12": "gusts on feathers 1-3 of the right wing only (Fig. 12)",
+    "heave_gms": "the same gust on both wings (pure heave, no roll), with the GMS",
+    "heave_no_gms": "the same gust on both wings (pure heave, no roll), without the GMS",
 }
 
 STATUS_TEXT = {0: "ok", -1: "solver failure", 1: "diverged"}
@@ -410,7 +412,7 @@ def run_scenario(name: str, setup: PaperSetup, params: VehicleParameters,
         raise ParameterError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}",
                              parameter="scenario")
     cache = cache or VehicleCache()
-    n = 0 if name == "gust_no_gms" else setup.feathers_per_wing
+    n = 0 if name in ("gust_no_gms", "heave_no_gms") else setup.feathers_per_wing
     v = cache.get(params, n)
     side = setup.gust_side
     inputs: dict[str, Any] = {}
@@ -418,6 +420,11 @@ def run_scenario(name: str, setup: PaperSetup, params: VehicleParameters,
     if name in ("gust_gms", "gust_no_gms"):
         g = setup.gust(params)
         inputs = v.gust_inputs(g, side=side)
+        described = {k: repr(g) for k in inputs}
+    elif name in ("heave_gms", "heave_no_gms"):
+        g = setup.gust(params)
+        for wing_side in ("l", "r"):
+            inputs.update(v.gust_inputs(g, side=wing_side))
         described = {k: repr(g) for k in inputs}
     elif name == "fig12":
         for i, amp in zip(setup.fig12_feathers, setup.fig12_amplitudes, strict=True):
@@ -494,6 +501,18 @@ def headline_numbers(runs: Mapping[str, ScenarioRun], setup: PaperSetup) -> dict
             float(a.result["body.forward_velocity"][-1]))
         out["forward_velocity_final_gms_m_s"] = _finite(
             float(b.result["body.forward_velocity"][-1]))
+        l0, l1 = out["wing_load_peak_no_gms_N"], out["wing_load_peak_gms_N"]
+        out["load_mitigation_pct"] = _finite(100.0 * (1.0 - l1 / l0)) \
+            if both and l0 and l1 is not None else None
+        incomplete += [r.name for r in (a, b) if not r.complete]
+    if "heave_no_gms" in runs and "heave_gms" in runs:
+        a, b = runs["heave_no_gms"], runs["heave_gms"]
+        z0, z1 = a.peak("body.z"), b.peak("body.z")
+        out["z_heave_no_gms_m"] = _finite(z0)
+        out["z_heave_gms_m"] = _finite(z1)
+        both = a.complete and b.complete
+        out["heave_mitigation_pct"] = _finite(100.0 * (1.0 - z1 / z0)) \
+            if both and z0 > 0 else None
         incomplete += [r.name for r in (a, b) if not r.complete]
     if "fig12" in runs:
         r = runs["fig12"]
