@@ -9,9 +9,12 @@ from .causality import Causality, assign_causality
 from .compile import CompiledModel, compile_model
 from .draw import DrawingError, dot_available, draw_svg, to_graphviz
 from .elements import (
+    CF,
     GY,
+    IF,
     MGY,
     MTF,
+    RF,
     TF,
     C,
     De,
@@ -57,7 +60,8 @@ from .simulate import (
 )
 
 __all__ = [
-    "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df", "Element", "I", "One", "R",
+    "CF", "IF", "RF", "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df", "Element", "I",
+    "One", "R",
     "Se", "Sf", "Zero", "make_element", "BondGraph", "flatten", "Causality",
     "assign_causality", "EquationSystem", "derive", "AlgebraicLoopError", "BondGraphError",
     "CausalityConflictError", "ConnectionError_", "DerivativeCausalityError",

@@ -172,12 +172,31 @@ def assign_causality(flat: FlatModel) -> Causality:
                 q = deque()
                 set_imposes(path, fe.ports[0], want, path, q)
                 propagate(q)
+    for path, fe in elems.items():  # multiport storage fields: integral on every port
+        if fe.kind in ("IF", "CF"):
+            want = fe.kind == "CF"
+            for b in fe.ports:
+                if imp(path, b) is None:
+                    q = deque()
+                    set_imposes(path, b, want, path, q)
+                    propagate(q)
     for path, fe in elems.items():
         if fe.kind in ("I", "C"):
             if imp(path, fe.ports[0]) != (fe.kind == "C"):
                 derivative.append(path)
-    # 3. resistors
+        elif fe.kind in ("IF", "CF"):
+            if any(imp(path, b) != (fe.kind == "CF") for b in fe.ports):
+                derivative.append(path)
+    # 3. resistors (an R field in resistance causality on every port)
     arbitrary: list[str] = []
+    for path, fe in elems.items():
+        if fe.kind == "RF" and any(imp(path, b) is None for b in fe.ports):
+            for b in fe.ports:
+                if imp(path, b) is None:
+                    q = deque()
+                    set_imposes(path, b, True, path, q)
+                    propagate(q)
+            arbitrary.append(path)
     for path, fe in elems.items():
         if fe.kind == "R" and imp(path, fe.ports[0]) is None:
             el = fe.element
@@ -189,9 +208,9 @@ def assign_causality(flat: FlatModel) -> Causality:
     # 4. whatever is left
     for i, c in enumerate(cause):
         if c is None:
-            b = flat.bonds[i]
+            fb = flat.bonds[i]
             q = deque()
-            set_imposes(b.tail[0], i, True, f"arbitrary choice on bond {b.name}", q)
+            set_imposes(fb.tail[0], i, True, f"arbitrary choice on bond {fb.name}", q)
             propagate(q)
-            arbitrary.append(b.name)
+            arbitrary.append(fb.name)
     return Causality([int(c) for c in cause if c is not None], derivative, arbitrary, origin)

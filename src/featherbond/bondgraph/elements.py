@@ -39,8 +39,9 @@ SOURCES = ("Se", "Sf", "MSe", "MSf")
 SENSORS = ("De", "Df")
 STORAGE = ("I", "C")
 TWO_PORTS = ("TF", "MTF", "GY", "MGY")
+FIELDS = ("IF", "CF", "RF")
 JUNCTIONS = ("0", "1")
-ALL_KINDS = SOURCES + SENSORS + STORAGE + ("R",) + TWO_PORTS + JUNCTIONS
+ALL_KINDS = SOURCES + SENSORS + STORAGE + ("R",) + TWO_PORTS + JUNCTIONS + FIELDS
 
 
 @dataclass
@@ -94,7 +95,12 @@ class Element:
             return None
         if self.kind in TWO_PORTS:
             return 2
+        if self.kind in FIELDS:
+            return self._field_ports()
         return 1
+
+    def _field_ports(self) -> int:
+        return int(getattr(self, "ports", 1))
 
     def param_exprs(self) -> dict[str, Expr]:
         """Parsed parameter expressions."""
@@ -253,9 +259,90 @@ class Df(_Simple):
     KIND = "Df"
 
 
+class _Field(Element):
+    """A multiport field of ``n`` ports with a constant matrix (entries are numbers or
+    expressions of parameters), every port in the standard orientation *into* the field.
+
+    The matrix is given as ``matrix=[[...], ...]`` or, as in model files, by entries
+    ``m1_1, m1_2, ...`` (1-based) with ``ports=n``. Ports are ``X.1 ... X.n``.
+    """
+
+    KIND = "?"
+    LAW = ""
+
+    def __init__(self, name: str, matrix: Any = None, *, ports: int | None = None,
+                 doc: str = "", **entries: Any) -> None:
+        params: dict[str, Any] = {}
+        if matrix is not None:
+            rows = [list(r) for r in matrix]
+            n = len(rows)
+            if n == 0 or any(len(r) != n for r in rows):
+                raise ParameterError(f"{self.KIND} field {name!r}: the matrix must be square "
+                                     f"and non-empty", parameter=f"{name}.matrix",
+                                     elements=[name])
+            for i, r in enumerate(rows, 1):
+                for j, v in enumerate(r, 1):
+                    params[f"m{i}_{j}"] = v
+        else:
+            if ports is None or int(ports) < 1:
+                raise ParameterError(f"{self.KIND} field {name!r} needs matrix=[[...]] or "
+                                     f"ports=n with entries m1_1 ...", parameter=f"{name}.ports",
+                                     elements=[name])
+            n = int(ports)
+            for i in range(1, n + 1):
+                for j in range(1, n + 1):
+                    key = f"m{i}_{j}"
+                    if key not in entries:
+                        raise ParameterError(f"{self.KIND} field {name!r}: entry {key} is "
+                                             f"missing", parameter=f"{name}.{key}",
+                                             elements=[name])
+                    params[key] = entries.pop(key)
+        if entries:
+            raise ParameterError(f"{self.KIND} field {name!r}: unknown parameter(s) "
+                                 f"{', '.join(sorted(entries))}",
+                                 parameter=f"{name}.{sorted(entries)[0]}", elements=[name])
+        super().__init__(name=name, params=params, doc=doc)
+        self.kind = self.KIND
+        self.ports = n
+
+    def matrix_entry(self, i: int, j: int) -> Any:
+        return self.params[f"m{i}_{j}"]
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"type": self.kind, "ports": self.ports}
+        d.update(self.params)
+        if self.doc:
+            d["doc"] = self.doc
+        return d
+
+
+class IF(_Field):
+    """Multiport inertia field: states ``p_1..p_n``, ``dp_k/dt = e_k``, flows
+    ``f = M^-1 p`` with the (symmetric, positive definite) inertance matrix ``M``; energy
+    ``p' M^-1 p / 2``. Integral causality on every port (a mass matrix)."""
+
+    KIND = "IF"
+
+
+class CF(_Field):
+    """Multiport compliance field: states ``q_1..q_n``, ``dq_k/dt = f_k``, efforts
+    ``e = K q`` with the (symmetric) stiffness matrix ``K`` given as the matrix; energy
+    ``q' K q / 2``. Integral causality on every port."""
+
+    KIND = "CF"
+
+
+class RF(_Field):
+    """Multiport resistor field: ``e = R f`` with the resistance matrix ``R``
+    (resistance causality on every port); dissipates ``f' R f``."""
+
+    KIND = "RF"
+
+
 ELEMENT_TYPES: dict[str, type[Element]] = {
     "Se": Se, "Sf": Sf, "MSe": MSe, "MSf": MSf, "I": I, "C": C, "R": R, "TF": TF,
     "MTF": MTF, "GY": GY, "MGY": MGY, "0": Zero, "1": One, "De": De, "Df": Df,
+    "IF": IF, "CF": CF, "RF": RF,
 }
 
 #: The main parameter of each kind (``None`` when it has none).
@@ -263,6 +350,7 @@ MAIN_PARAM: dict[str, str | None] = {
     "Se": "effort", "Sf": "flow", "MSe": "effort", "MSf": "flow", "I": "inertance",
     "C": "capacitance", "R": "resistance", "TF": "ratio", "MTF": "modulus", "GY": "ratio",
     "MGY": "modulus", "0": None, "1": None, "De": None, "Df": None,
+    "IF": None, "CF": None, "RF": None,
 }
 
 

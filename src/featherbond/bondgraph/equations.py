@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from .causality import Causality, assign_causality
-from .elements import TWO_PORTS, standard_into
+from .elements import FIELDS, TWO_PORTS, standard_into
 from .errors import (
     AlgebraicLoopError,
     BondGraphError,
@@ -78,6 +78,9 @@ class _Sym:
     def entries(self, v: Any) -> list[Any]:
         raise NotImplementedError
 
+    def matrix(self, rows: list[list[Any]]) -> Any:
+        raise NotImplementedError
+
 
 class _CasadiSym(_Sym):
     def __init__(self) -> None:
@@ -117,6 +120,11 @@ class _CasadiSym(_Sym):
     def entries(self, v: Any) -> list[Any]:
         return [v[i] for i in range(v.numel())]
 
+    def matrix(self, rows: list[list[Any]]) -> Any:
+        ca = self.ca
+        return ca.vertcat(*[ca.horzcat(*[ca.SX(x) if isinstance(x, (int, float)) else x
+                                         for x in r]) for r in rows])
+
 
 class _SympySym(_Sym):
     def __init__(self) -> None:
@@ -154,6 +162,9 @@ class _SympySym(_Sym):
 
     def entries(self, v: Any) -> list[Any]:
         return list(v)
+
+    def matrix(self, rows: list[list[Any]]) -> Any:
+        return self.sp.Matrix([[self.sp.sympify(x) for x in r] for r in rows])
 
 
 # ---------------------------------------------------------------------------------------
@@ -310,6 +321,13 @@ class _Derivation:
                 name = f"{kind}_{fe.path}"
                 self.states[fe.path] = S.sym(name)
                 self.state_info.append(StateInfo(name, fe.path, kind, float(fe.element.initial)))
+            elif fe.kind in ("IF", "CF") and fe.path not in derivative:
+                kind = "p" if fe.kind == "IF" else "q"
+                for k in range(1, len(fe.ports) + 1):
+                    key = f"{fe.path}.{k}"
+                    self.states[key] = S.sym(f"{kind}_{key}")
+                    self.state_info.append(StateInfo(f"{kind}_{key}", key, kind, 0.0))
+        self.field_memo: dict[str, list[Any]] = {}
         scopes = sorted(flat.scopes.values(), key=lambda sc: -sc.prefix.count("."))
         self.integrators: list[tuple[Scope, str]] = []
         for sc in scopes:
@@ -470,6 +488,19 @@ class _Derivation:
             if kind == "I":
                 return main * self.sigma(fe.path, b) * self.get(("f", b))
             return main * self.get(("e", b))
+        if kind in FIELDS and attr[:1] in ("p", "q", "e", "f") and attr[1:].isdigit() \
+                and 1 <= int(attr[1:]) <= len(fe.ports):
+            k = int(attr[1:])
+            b = fe.ports[k - 1]
+            if attr[0] in ("p", "q"):
+                key = f"{fe.path}.{k}"
+                if key not in self.states or attr[0] != ("p" if kind == "IF" else "q"):
+                    raise UnknownElementError(f"{where}: {kind} field {fe.path} has no state "
+                                              f"{attr!r}", elements=[fe.path])
+                return self.states[key]
+            if attr[0] == "e":
+                return self.get(("e", b))
+            return self.sigma(fe.path, b) * self.get(("f", b))
         if kind in TWO_PORTS and attr in ("e1", "f1", "e2", "f2"):
             b = fe.ports[int(attr[1]) - 1]
             if attr[0] == "e":
@@ -562,6 +593,8 @@ class _Derivation:
                     f"R {path} has only a law e(f) (law) but its causality needs f(e): "
                     f"give law_f as well", elements=[path])
             return sg * e / self.element_param(fe, "resistance")
+        if k in FIELDS:
+            return self.field_output(fe, kind, bond)
         if k in TWO_PORTS:
             p0, p1 = fe.ports
             s0, s1 = self.sigma(path, p0), self.sigma(path, p1)
@@ -602,6 +635,38 @@ class _Derivation:
             return -self.sigma(path, giver) * total
         raise BondGraphError(  # pragma: no cover
             f"cannot compute {kind} of bond {b.name} at {path}")
+
+    def field_matrix(self, fe: FlatElement) -> Any:
+        n = len(fe.ports)
+        return self.S.matrix([[self.element_param(fe, f"m{i}_{j}") for j in range(1, n + 1)]
+                              for i in range(1, n + 1)])
+
+    def field_output(self, fe: FlatElement, kind: str, bond: int) -> Any:
+        """Output of a multiport field at one of its ports (all ports computed at once)."""
+        path = fe.path
+        k = fe.ports.index(bond)
+        if fe.kind in ("IF", "CF"):
+            if f"{path}.1" not in self.states:
+                raise DerivativeCausalityError(
+                    f"{fe.kind} field {path} is not in integral causality on every port: "
+                    f"the engine reduces only one-port dependent storage", elements=[path])
+            if path not in self.field_memo:
+                n = len(fe.ports)
+                x = self.S.vec([self.states[f"{path}.{i}"] for i in range(1, n + 1)])
+                m = self.field_matrix(fe)
+                out = self.S.solve(m, x) if fe.kind == "IF" else self.S.mtimes(m, x)
+                self.field_memo[path] = self.S.entries(out)
+            val = self.field_memo[path][k]
+            return self.sigma(path, bond) * val if fe.kind == "IF" else val
+        # RF: e = R f, resistance causality on every port
+        if kind != "e" or not all(self.imposes(path, b) for b in fe.ports):
+            raise CausalityConflictError(
+                f"RF field {path} needs resistance causality on every port (its flows in, "
+                f"its efforts out)", elements=[path])
+        if path not in self.field_memo:
+            fl = self.S.vec([self.sigma(path, b) * self.get(("f", b)) for b in fe.ports])
+            self.field_memo[path] = self.S.entries(self.S.mtimes(self.field_matrix(fe), fl))
+        return self.field_memo[path][k]
 
     def _own(self, fe: FlatElement) -> dict[str, Any]:
         return {k: self.element_param(fe, k) for k in fe.element.params}
@@ -650,6 +715,13 @@ class _Derivation:
                     xdot[fe.path] = self.get(("e", b))
                 else:
                     xdot[fe.path] = self.sigma(fe.path, b) * self.get(("f", b))
+        for fe in flat.elements.values():
+            if fe.kind in ("IF", "CF") and f"{fe.path}.1" in self.states:
+                for k, b in enumerate(fe.ports, 1):
+                    if fe.kind == "IF":
+                        xdot[f"{fe.path}.{k}"] = self.get(("e", b))
+                    else:
+                        xdot[f"{fe.path}.{k}"] = self.sigma(fe.path, b) * self.get(("f", b))
         for sc, iname in self.integrators:
             full = sc.full(iname)
             xdot[full] = self.evaluate(sc.graph.integrators[iname][0], sc, f"integrator {full}")
@@ -779,6 +851,19 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
     source_power: dict[str, Any] = {}
     diss: dict[str, Any] = {}
     for fe in flat.elements.values():
+        if fe.kind in FIELDS:
+            power = sum((d.sigma(fe.path, b) * d.bond_e[b] * d.bond_f[b] for b in fe.ports),
+                        ca.SX(0))
+            if fe.kind == "RF":
+                diss[fe.path] = power
+            else:
+                storage_power[fe.path] = power
+                n = len(fe.ports)
+                xs = ca.vertcat(*[d.states[f"{fe.path}.{k}"] for k in range(1, n + 1)])
+                m = d.field_matrix(fe)
+                vec = ca.solve(m, xs) if fe.kind == "IF" else ca.mtimes(m, xs)
+                energy[fe.path] = 0.5 * ca.dot(xs, vec)
+            continue
         if fe.element.n_ports != 1:
             continue
         b = fe.ports[0]

@@ -25,7 +25,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .elements import TWO_PORTS, Element, make_element
+from .elements import FIELDS, TWO_PORTS, Element, make_element
 from .errors import (
     BondGraphError,
     ConnectionError_,
@@ -349,6 +349,13 @@ def _resolve_endpoint(scope: Scope, endpoint: str, flat_elems: dict[str, FlatEle
                     f"{where}: two-port {path} needs a port: write {head}.1 or {head}.2",
                     elements=[path])
             return path, int(rest) - 1
+        if el.kind in FIELDS:
+            n = el.n_ports or 1
+            if not rest.isdigit() or not 1 <= int(rest) <= n:
+                raise ConnectionError_(
+                    f"{where}: {el.kind} field {path} has ports 1..{n}: write {head}.1 ... "
+                    f"{head}.{n}", elements=[path])
+            return path, int(rest) - 1
         if rest:
             raise ConnectionError_(f"{where}: element {path} has no port {rest!r}",
                                    elements=[path])
@@ -451,7 +458,7 @@ def flatten(graph: BondGraph, collect: list[BondGraphError] | None = None) -> Fl
             continue
         for i, bi in enumerate(fe.ports):
             if bi == -1:
-                what = f"port {i + 1} of " if fe.element.n_ports == 2 else ""
+                what = f"port {i + 1} of " if (fe.element.n_ports or 1) > 1 else ""
                 problem(UnconnectedPortError(f"{what}{fe.kind} element {path} is not connected",
                                              elements=[path]))
     for sc in scopes.values():

@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .elements import ALL_KINDS, MAIN_PARAM, TWO_PORTS, Element, make_element
+from .elements import ALL_KINDS, FIELDS, MAIN_PARAM, TWO_PORTS, Element, make_element
 from .errors import BondGraphError, ExpressionError, ModelFileError
 from .expr import Expr, parse
 from .graph import BondGraph
@@ -79,8 +79,12 @@ _INTEGRATOR_KEYS = ("expr", "initial")
 Key = tuple[str | int, ...]
 
 
-def element_keys(kind: str) -> tuple[str, ...]:
-    """The keys an element table of ``kind`` may have, in the order they are written."""
+def element_keys(kind: str, ports: int = 0) -> tuple[str, ...]:
+    """The keys an element table of ``kind`` may have, in the order they are written
+    (for a multiport field, ``ports`` gives its number of ports)."""
+    if kind in FIELDS:
+        return ("type", "ports") + tuple(f"m{i}_{j}" for i in range(1, ports + 1)
+                                         for j in range(1, ports + 1)) + ("doc",)
     keys = ["type"]
     main = MAIN_PARAM[kind]
     if main is not None:
@@ -469,9 +473,23 @@ class _Loader:
             if kind not in ALL_KINDS:
                 raise self.fail(ekey + ("type",), f"unknown element type {kind!r}; known: "
                                 f"{', '.join(ALL_KINDS)}")
-            allowed = element_keys(kind)
+            if kind in FIELDS:
+                ports = spec.get("ports")
+                if isinstance(ports, bool) or not isinstance(ports, int) or ports < 1:
+                    raise self.fail(ekey + ("ports",) if "ports" in spec else ekey,
+                                    f"a {kind} field needs 'ports', a whole number >= 1")
+                allowed = element_keys(kind, ports)
+            else:
+                allowed = element_keys(kind)
             self.keys(spec, ekey, allowed, f"an element of type {kind}")
             kw: dict[str, Any] = {}
+            if kind in FIELDS:
+                kw["ports"] = spec["ports"]
+                for k in allowed:
+                    if k.startswith("m") and k[1:2].isdigit():
+                        if k not in spec:
+                            raise self.fail(ekey, f"{kind} field {ename!r} needs entry {k!r}")
+                        kw[k] = self.expression(spec[k], ekey + (k,))
             main = MAIN_PARAM[kind]
             if main is not None and main in spec:
                 kw[main] = self.expression(spec[main], ekey + (main,))
@@ -553,6 +571,11 @@ class _Loader:
                 if rest not in ("1", "2"):
                     raise self.fail(key, f"{el.kind} {head!r} is a two-port: write "
                                     f"'{head}.1' or '{head}.2'")
+            elif el.kind in FIELDS:
+                n = el.n_ports or 1
+                if not rest.isdigit() or not 1 <= int(rest) <= n:
+                    raise self.fail(key, f"{el.kind} field {head!r} has ports 1..{n}: write "
+                                    f"'{head}.1' ... '{head}.{n}'")
             elif rest:
                 raise self.fail(key, f"element {head!r} ({el.kind}) has no port {rest!r}: "
                                 f"write '{head}'")
@@ -809,7 +832,7 @@ def _components(root: BondGraph) -> tuple[list[tuple[str, BondGraph]], dict[int,
 
 def _element_table(el: Element, where: str) -> dict[str, Any]:
     d = el.to_dict()
-    allowed = element_keys(el.kind)
+    allowed = element_keys(el.kind, int(d.get("ports", 0)))
     for k in d:
         if k not in allowed:
             raise ModelFileError(f"cannot save element {where}: an element of type {el.kind} "
