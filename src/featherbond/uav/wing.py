@@ -57,6 +57,10 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0) -> BondGraph:
     g.parameter("y_r", p["body.root_offset"], unit="m", source=p.item("body.root_offset").source)
     g.parameter("c_w", co["c_w"], unit="N s/m", positive=True,
                 source="derived: 0.5 rho C_N S sqrt(V^2 + w_ref^2)")
+    g.parameter("d", "0.5*l", unit="m", source="derived: the centre of mass of a uniform "
+                "beam, l/2 from the hinge")
+    g.parameter("x1", "0.5*l", unit="m", source="derived: the paper's x1, the aerodynamic "
+                "centre of a uniform gust load on a rectangular wing, l/2 from the hinge")
     g.parameter("side", float(side), unit="1", source="+1 left wing, -1 right wing")
     g.parameter("theta", 0.0, unit="rad", source="set by the vehicle to the mechanism's angle")
     g.input("gust", 0.0, unit="m/s")
@@ -70,8 +74,8 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0) -> BondGraph:
     g.expose("roll", "p")
     # the wing's mass at its centre of mass
     g.add(Zero("cg"))
-    g.add(MTF("T_cg_roll", "side*(y_r + 0.5*l*cos(theta))"))
-    g.add(MTF("T_cg_flap", "0.5*l*cos(theta)"))
+    g.add(MTF("T_cg_roll", "side*(y_r + d*cos(theta))"))
+    g.add(MTF("T_cg_flap", "d*cos(theta)"))
     g.add(I("mass", "m_w"))
     g.connect("vz", "cg")
     g.connect("p", "T_cg_roll.1")
@@ -82,8 +86,8 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0) -> BondGraph:
     # the gust load at the aerodynamic centre
     g.add(MSf("gust_src", input="gust"))
     g.add(Zero("aero"))
-    g.add(MTF("T_ac_roll", "side*(y_r + 0.5*l*cos(theta))"))
-    g.add(MTF("T_ac_flap", "0.5*l*cos(theta)"))
+    g.add(MTF("T_ac_roll", "side*(y_r + x1*cos(theta))"))
+    g.add(MTF("T_ac_flap", "x1*cos(theta)"))
     g.add(R("R_aero", "c_w"))
     g.connect("gust_src", "aero")
     g.connect("aero", "vz")
