@@ -58,8 +58,8 @@ def test_mechanism_kinematics_slider_crank_extremes(params):
     phi0 = params["mechanism.initial_crank_angle"]
     res = fb.simulate(m, (0.0, 2 * np.pi), t_eval=np.array([-phi0, np.pi - phi0]),
                       rtol=1e-10, atol=1e-12)
-    assert res["k.theta"][1] == pytest.approx(np.arcsin(r / a), rel=1e-7)
-    assert res["k.theta"][2] == pytest.approx(-np.arcsin(r / a), rel=1e-7)
+    assert res["k.theta"][0] == pytest.approx(np.arcsin(r / a), rel=1e-7)
+    assert res["k.theta"][1] == pytest.approx(-np.arcsin(r / a), rel=1e-7)
 
 
 def test_wing_rate_through_mtf_chain_equals_derivative_of_theta(vehicle8):

@@ -436,7 +436,8 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     model : CompiledModel
     t_span : (t0, t1)
     t_eval : array, optional
-        Output times (default: ``n_out`` evenly spaced).
+        Output times (default: ``n_out`` evenly spaced from ``t0``); only these are
+        returned, even when they start after ``t0``.
     x0 : array or mapping, optional
         Initial states (default: the elements' initial values). A mapping overrides
         states by name.
@@ -467,7 +468,8 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     if not t1 > t0:
         raise ParameterError(f"t_span must increase, got {t_span!r}", parameter="t_span")
     grid = np.linspace(t0, t1, n_out) if t_eval is None else np.asarray(t_eval, dtype=float)
-    if grid[0] > t0:
+    prepended = bool(grid[0] > t0)  # the solvers need t0; it is not returned
+    if prepended:
         grid = np.concatenate([[t0], grid])
     if np.any(np.diff(grid) <= 0):
         raise ParameterError("t_eval must be strictly increasing", parameter="t_eval")
@@ -520,6 +522,10 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         t, x = t[:max(k, 1)], x[:, :max(k, 1)]
         if "quad" in stats:
             stats["quad"] = stats["quad"][:, :max(k, 1)]
+    if prepended and t.size > 1:
+        t, x = t[1:], x[:, 1:]
+        if "quad" in stats:
+            stats["quad"] = stats["quad"][:, 1:]
     if s.u.numel():
         ufun = ca.Function("u", [s.t], [uexpr]).map(t.size)
         u = ufun(t[None, :]).full().reshape(len(s.inputs), t.size)
@@ -579,4 +585,5 @@ def energy_audit(model: CompiledModel, t_span: Sequence[float], **kw: Any) -> En
     efun = ca.Function("E", [s.x, s.u, s.t, s.p], [sum(s.energy.values(), ca.SX(0))])
     e = np.asarray(efun.map(res.t.size)(res.y, res.u, res.t[None, :], model.param_values))
     stored = e.ravel() + q[2]
-    return EnergyAudit(res.t, q[0], q[1], stored, res.status, res.message)
+    # cumulative from the first returned time (t_eval may start after t0)
+    return EnergyAudit(res.t, q[0] - q[0, 0], q[1] - q[1, 0], stored, res.status, res.message)
