@@ -9,6 +9,8 @@
                           [--inputs NAME ...] [--outputs NAME ...]
     featherbond draw      SUBSYSTEM --out FILE.svg
     featherbond sweep     SPEC.toml [--scheduler ADDRESS] [--out DIR]
+    featherbond model     MODEL.toml [--equations] [--latex] [--t-end T] [--csv F]
+                          [--linearize F.npz] [--draw F.svg] [--set NAME=VALUE ...]
 
 Errors of the library (:class:`featherbond.bondgraph.errors.BondGraphError` and its
 subclasses, and study-file errors) are printed as one line on stderr, exit code 2.
@@ -206,6 +208,46 @@ def cmd_draw(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_model(args: argparse.Namespace) -> int:
+    from .bondgraph import compile_model, derive, linearize, load_model, simulate
+    from .uav.params import parse_assignments
+
+    g = load_model(args.file)
+    system = derive(g)
+    print(f"{system.name}: {system.n_states} states, {len(system.inputs)} inputs, "
+          f"{len(system.outputs)} outputs, {len(system.params)} parameters"
+          + (f"; dependent storage: {', '.join(system.causality.derivative)}"
+             if system.causality.derivative else ""))
+    if args.equations:
+        print(system)
+    if args.latex:
+        print(system.latex())
+    model = compile_model(system, parse_assignments(args.set) if args.set else None)
+    code = 0
+    if args.t_end is not None:
+        r = simulate(model, (0.0, args.t_end), method=args.method)
+        print(f"simulate 0..{args.t_end:g} s ({args.method}): {r.message}")
+        for name in system.outputs:
+            print(f"  {name}(t_end) = {r[name][-1]:.6g}")
+        if args.csv:
+            r.to_csv(str(args.csv))
+            print(f"wrote {args.csv}")
+        code = 0 if r.success else 1
+    if args.linearize:
+        lin = linearize(model)
+        lin.save_npz(str(args.linearize))
+        counts = lin.pole_counts()
+        print(f"A {lin.A.shape[0]}x{lin.A.shape[1]}, B {lin.B.shape[0]}x{lin.B.shape[1]}; "
+              f"poles: {counts['origin']} at the origin, {counts['rhp']} in the right half "
+              f"plane; wrote {args.linearize}")
+    if args.draw:
+        from .bondgraph.draw import draw_svg
+
+        draw_svg(g, str(args.draw))
+        print(f"wrote {args.draw}")
+    return code
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     try:
         from .studies.runner import run_study
@@ -320,6 +362,26 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--flatten", action="store_true",
                    help="draw every element of the flattened model, not one box per component")
     d.set_defaults(func=cmd_draw)
+
+    mo = sub.add_parser("model", help="derive, simulate, linearize or draw any model file",
+                        description="The engine on a bond-graph model file (TOML, see "
+                                    "docs/model-files.md): print its equations, simulate it, "
+                                    "linearize it, draw it.")
+    mo.add_argument("file", type=Path, metavar="MODEL.toml", help="model file")
+    mo.add_argument("--equations", action="store_true", help="print the derived equations")
+    mo.add_argument("--latex", action="store_true", help="print them as LaTeX (small models)")
+    mo.add_argument("--t-end", type=float, default=None, metavar="T",
+                    help="simulate 0..T s (nominal inputs)")
+    mo.add_argument("--method", default="bdf", help="solver (default %(default)s)")
+    mo.add_argument("--csv", type=Path, default=None, metavar="FILE.csv",
+                    help="write the simulation's signals")
+    mo.add_argument("--linearize", type=Path, default=None, metavar="FILE.npz",
+                    help="write A, B, C, D and the names at the initial state")
+    mo.add_argument("--draw", type=Path, default=None, metavar="FILE.svg",
+                    help="draw the bond graph with its causal strokes")
+    mo.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="override a parameter of the derived model (repeatable)")
+    mo.set_defaults(func=cmd_model)
 
     w = sub.add_parser("sweep", help="run (or resume) a parameter study on Dask",
                        description="Run or resume a parameter study file (see docs/studies.md).")
