@@ -42,7 +42,7 @@ from __future__ import annotations
 import math
 
 from ..bondgraph import GY, TF, BondGraph, C, I, MSe, MSf, One, R, Zero
-from .params import VehicleParameters
+from .params import VehicleParameters, declare_parameters
 
 
 def feather_coefficients(p: VehicleParameters, per_wing: int) -> dict[str, float]:
@@ -74,8 +74,7 @@ def feather(p: VehicleParameters, per_wing: int = 8) -> BondGraph:
             ("Bl", "feather.coil_force_constant", "N/A"),
             ("R_a", "feather.amplifier_resistance", "ohm"),
             ("x_o", "feather.full_open_deflection", "m")]
-    for name, key, unit in rows:
-        g.parameter(name, p[key], unit=unit, positive=True, source=p.item(key).source)
+    declare_parameters(g, p, rows)
     g.parameter("K", co["K"], unit="A/m",
                 source="derived: controller_assist x coil_stiffness / coil_force_constant")
     g.parameter("c_f", co["c_f"], unit="N s/m", positive=True,

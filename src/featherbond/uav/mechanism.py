@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from ..bondgraph import MTF, TF, BondGraph, I, One
 from ..bondgraph.errors import ParameterError
-from .params import VehicleParameters
+from .params import VehicleParameters, declare_parameters
 
 
 def mechanism(p: VehicleParameters) -> BondGraph:
@@ -41,8 +41,7 @@ def mechanism(p: VehicleParameters) -> BondGraph:
             ("Jrod", "mechanism.rod_inertia", "kg m^2"), ("rho", "mechanism.rod_ratio", "1"),
             ("nl", "mechanism.linkage_ratio", "1"), ("r", "mechanism.crank_radius", "m"),
             ("L", "mechanism.rod_length", "m"), ("a", "mechanism.wing_arm", "m")]
-    for name, key, unit in rows:
-        g.parameter(name, p[key], unit=unit, positive=True, source=p.item(key).source)
+    declare_parameters(g, p, rows)
     g.add(One("crank"))
     g.add(I("Ic", "Jc"))
     g.connect("crank", "Ic")

@@ -14,7 +14,7 @@ as the paper's two Se inputs. Units: V, ohm, H, N m/A, N m s/rad, kg m^2.
 from __future__ import annotations
 
 from ..bondgraph import GY, TF, BondGraph, I, MSe, One, R
-from .params import VehicleParameters
+from .params import VehicleParameters, declare_parameters
 
 
 def motor(p: VehicleParameters) -> BondGraph:
@@ -23,8 +23,7 @@ def motor(p: VehicleParameters) -> BondGraph:
     rows = [("Ra", "motor.resistance", "ohm"), ("La", "motor.inductance", "H"),
             ("k", "motor.torque_constant", "N m/A"), ("b", "motor.damping", "N m s/rad"),
             ("Jr", "motor.rotor_inertia", "kg m^2"), ("n", "motor.gear_ratio", "1")]
-    for name, key, unit in rows:
-        g.parameter(name, p[key], unit=unit, positive=True, source=p.item(key).source)
+    declare_parameters(g, p, rows)
     g.input("V", p["motor.voltage"], unit="V")
     g.add(MSe("battery", input="V"))
     g.add(One("i"))

@@ -186,6 +186,14 @@ def _check(key: str, value: float) -> None:
                              f"more the feather loses its static stiffness", parameter=key)
 
 
+def declare_parameters(graph: Any, p: VehicleParameters,
+                       rows: list[tuple[str, str, str]]) -> None:
+    """Declare ``(name, vehicle key, unit)`` rows as positive parameters of ``graph``,
+    with the vehicle file's values and sources."""
+    for name, key, unit in rows:
+        graph.parameter(name, p[key], unit=unit, positive=True, source=p.item(key).source)
+
+
 def parse_assignments(items: list[str]) -> dict[str, float]:
     """Parse CLI ``--set section.name=value`` items."""
     out: dict[str, float] = {}
