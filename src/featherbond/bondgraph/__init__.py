@@ -47,6 +47,7 @@ from .errors import (
     UnknownElementError,
 )
 from .graph import BondGraph, flatten
+from .inputs import SignalInput
 from .io import dump_model, load_model, save_model
 from .linearize import LinearModel, finite_difference_jacobians, linearize
 from .simulate import (
@@ -70,5 +71,5 @@ __all__ = [
     "CompiledModel", "compile_model", "LinearModel", "linearize", "finite_difference_jacobians",
     "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",
     "simulate", "DrawingError", "dot_available", "draw_svg", "to_graphviz", "dump_model",
-    "load_model", "save_model",
+    "load_model", "save_model", "SignalInput",
 ]

@@ -17,10 +17,15 @@ A solver never raises on numerical failure: the result has ``status`` (0 finishe
 
 Inputs
 ------
-``inputs`` maps input names to a number, an expression of ``t`` (``"25*if_else(t>1,1,0)"``,
-exact), or any callable ``u(t)`` (e.g. a gust), sampled every ``input_dt`` and linearly
-interpolated (a callable with an ``expression()`` method returning an expression of ``t``
-is used exactly instead). Inputs not given keep their nominal (declared default) value, else zero.
+``inputs`` maps input names to a number, an expression string (of ``t``, the states and
+the outputs; exact), a :class:`~featherbond.bondgraph.inputs.SignalInput` (state feedback
+with an exact Jacobian), or any callable ``u(t)`` (e.g. a gust). A callable with an
+``expression()`` method is used exactly; any other is sampled every ``input_dt`` and
+linearly interpolated, with its jumps located. Inputs not given keep their nominal
+(declared default) value, else zero. Every input states its breakpoints and shortest
+feature (:mod:`featherbond.bondgraph.inputs`): the run is integrated piecewise between
+the breakpoints, with the step bounded by the shortest feature, so no input is stepped
+over.
 """
 
 from __future__ import annotations
@@ -37,7 +42,7 @@ import numpy as np
 
 from .compile import CompiledModel
 from .errors import ParameterError, SimulationError, UnknownElementError
-from .expr import casadi_backend, parse
+from .inputs import SignalInput, plan_inputs
 
 
 # ---------------------------------------------------------------------------------------
@@ -211,6 +216,7 @@ class Problem:
     atol: float
     max_steps: int
     quad: Any = None
+    max_step: float = math.inf  # bound on the solver's step (the inputs' shortest feature)
 
 
 _TFAIL = re.compile(r"[Aa]t t\s*=\s*([-+0-9.eE]+)")
@@ -231,6 +237,8 @@ class CvodesBDF(Solver):
         if pb.quad is not None:
             dae["quad"] = pb.quad
         opts = dict(self.options, reltol=pb.rtol, abstol=pb.atol, max_num_steps=pb.max_steps)
+        if math.isfinite(pb.max_step):
+            opts["max_step_size"] = float(pb.max_step)
         return ca.integrator("sim", "cvodes", dae, float(pb.t_grid[0]), list(grid), opts)
 
     def _call(self, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
@@ -306,6 +314,8 @@ class _ScipySolver(Solver):
             return np.asarray(f(t, x, p)).ravel()
 
         kw: dict[str, Any] = {}
+        if math.isfinite(pb.max_step):
+            kw["max_step"] = float(pb.max_step)
         if self.stiff:
             kw["jac"] = lambda t, x: np.asarray(jac(t, x, p))
         # step by hand (as solve_ivp does) to honour max_steps, counted per output interval
@@ -367,60 +377,63 @@ class ScipyLSODA(_ScipySolver):
 
 
 # ---------------------------------------------------------------------------------------
-InputSpec = float | str | Callable[[np.ndarray], Any]
+InputSpec = float | str | SignalInput | Callable[[np.ndarray], Any]
 
 
 def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | None,
                       t_grid: np.ndarray, input_dt: float | None) -> Any:
-    """CasADi expression of the input vector as a function of ``model.system.t``."""
-    s = model.system
-    t = s.t
-    given = dict(inputs or {})
-    unknown = [k for k in given if k not in s.inputs]
-    if unknown:
-        raise UnknownElementError(
-            f"{s.name}: no input named {unknown[0]!r}; inputs are: "
-            f"{', '.join(s.inputs[:12]) or 'none'}{' ...' if len(s.inputs) > 12 else ''}")
-    t0, t1 = float(t_grid[0]), float(t_grid[-1])
-    if input_dt is None:
-        input_dt = max((t1 - t0) / 4000.0, 1e-4)
-    samples = np.arange(t0, t1 + 2 * input_dt, input_dt)
-    items = []
-    shared: dict[int, Any] = {}  # one interpolant per distinct callable
-    for name in s.inputs:
-        spec = given.get(name, s.input_nominal.get(name, 0.0))
-        if isinstance(spec, (int, float)) and not isinstance(spec, bool):
-            if not math.isfinite(float(spec)):
-                raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)
-            items.append(ca.SX(float(spec)))
-        elif isinstance(spec, str):
-            ex = parse(spec, where=f"input {name}")
-            bad = [n for n in ex.names if n != "t"]
-            if bad:
-                raise UnknownElementError(f"input {name}: expression may use only t, not "
-                                          f"{bad[0]!r}", elements=[name])
-            items.append(ex.evaluate(lambda _n: t, casadi_backend()))
-        elif callable(spec) and hasattr(spec, "expression") and \
-                isinstance(spec.expression(), str):
-            # an exact expression of t offered by the signal itself (e.g. a 1-cos gust)
-            ex = parse(spec.expression(), where=f"input {name}")
-            items.append(ex.evaluate(lambda _n: t, casadi_backend()))
-        elif callable(spec) and id(spec) in shared:
-            items.append(shared[id(spec)])
-        elif callable(spec):
-            vals = np.asarray(spec(samples), dtype=float).reshape(-1)
-            if vals.size == 1:
-                vals = np.full(samples.size, float(vals[0]))
-            if vals.size != samples.size or not np.all(np.isfinite(vals)):
-                raise ParameterError(f"input {name}: the callable must return finite values "
-                                     f"of the shape of t", parameter=name)
-            interp = ca.interpolant(f"u_{len(items)}", "linear", [samples], vals)
-            shared[id(spec)] = interp(t)
-            items.append(shared[id(spec)])
-        else:
-            raise ParameterError(f"input {name}: cannot use {type(spec).__name__} as an input",
-                                 parameter=name)
-    return ca.vertcat(*items) if items else ca.SX(0, 1)
+    """CasADi expression of the input vector in the model's ``x``, ``t`` and ``p``.
+
+    See :func:`~featherbond.bondgraph.inputs.plan_inputs`, which also gives the inputs'
+    breakpoints and step bound.
+    """
+    return plan_inputs(model, inputs, float(t_grid[0]), float(t_grid[-1]), input_dt).expr
+
+
+def _segments(grid: np.ndarray, breakpoints: np.ndarray) -> list[np.ndarray]:
+    """Split the output grid at the breakpoints: one time grid per segment, each starting
+    at its segment's start (the previous segment's end)."""
+    stops = np.concatenate([[grid[0]], breakpoints, [grid[-1]]])
+    nodes = np.union1d(grid, breakpoints)
+    out = []
+    for a, b in zip(stops[:-1], stops[1:], strict=True):
+        inner = nodes[(nodes > a) & (nodes <= b)]
+        out.append(np.concatenate([[a], inner]))
+    return out
+
+
+def _integrate(solver: Solver, pb: Problem, segments: list[np.ndarray], extra: Any
+               ) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
+    """Integrate segment after segment, each restarted at the previous one's end state.
+
+    ``extra(a, b)`` gives the values of the segment parameters appended to ``p``.
+    """
+    ts: list[np.ndarray] = []
+    xs: list[np.ndarray] = []
+    qs: list[np.ndarray] = []
+    x0 = pb.x0
+    q_off: np.ndarray | None = None
+    status, message, stats = 0, "finished", {}
+    for k, seg in enumerate(segments):
+        sub = Problem(pb.x, pb.t, pb.p, pb.ode, np.concatenate([pb.p_value, extra(seg)]), x0,
+                      seg, pb.rtol, pb.atol, pb.max_steps, pb.quad, pb.max_step)
+        t, x, status, message, st = solver.run(sub)
+        first = 0 if k == 0 else 1
+        ts.append(t[first:])
+        xs.append(x[:, first:])
+        if "quad" in st:
+            q = st["quad"] + (0.0 if q_off is None else q_off[:, None])
+            qs.append(q[:, first:])
+            q_off = q[:, -1]
+        stats = {key: v for key, v in st.items() if key != "quad"}
+        if status != 0 or t.size < seg.size:
+            status = status or -1
+            break
+        x0 = x[:, -1]
+    stats["segments"] = len(segments)
+    if qs:
+        stats["quad"] = np.hstack(qs)
+    return np.concatenate(ts), np.hstack(xs), status, message, stats
 
 
 def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = None,
@@ -428,8 +441,12 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
              method: str = "bdf", rtol: float = 1e-6, atol: float | Sequence[float] | Any = 1e-9,
              max_steps: int = 100000, max_abs: float = 1e12, input_dt: float | None = None,
              params: Mapping[str, float] | None = None, n_out: int = 201,
-             _quad: Any = None) -> SimulationResult:
+             max_step: float | None = None, _quad: Any = None) -> SimulationResult:
     """Integrate ``model`` over ``t_span``.
+
+    No input is stepped over: the run is integrated piecewise between the inputs'
+    breakpoints (each segment a fresh solver start), and the solver's step is bounded by
+    the shortest feature of any input (see :mod:`featherbond.bondgraph.inputs`).
 
     Parameters
     ----------
@@ -442,7 +459,9 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         Initial states (default: the elements' initial values). A mapping overrides
         states by name.
     inputs : mapping, optional
-        Input name -> number, expression of ``t`` or callable ``u(t)``.
+        Input name -> number, expression string (of ``t``, states and outputs),
+        :class:`~featherbond.bondgraph.inputs.SignalInput` (state feedback, exact
+        Jacobian) or callable ``u(t)``. Inputs not given keep their nominal value.
     method : str
         A name in :data:`SOLVERS`.
     rtol, atol : float
@@ -450,12 +469,23 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         that each gets its own absolute tolerance.
     max_abs : float
         A state larger than this in magnitude ends the run with status 1 (diverged).
+    input_dt : float, optional
+        Sampling interval of callables that have no exact expression.
     params : mapping, optional
         Parameter overrides for this run.
+    max_step : float, optional
+        A bound on the solver's step (s), on top of the one the inputs impose.
 
     Returns
     -------
     SimulationResult
+        ``stats["segments"]`` is the number of pieces integrated, ``stats["max_step"]``
+        the step bound used (``inf``: none).
+
+    Raises
+    ------
+    ParameterError, UnknownElementError, AlgebraicLoopError
+        For bad arguments and inputs (nothing is integrated).
     """
     start = time.perf_counter()
     if method not in SOLVERS:
@@ -473,13 +503,28 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         grid = np.concatenate([[t0], grid])
     if np.any(np.diff(grid) <= 0):
         raise ParameterError("t_eval must be strictly increasing", parameter="t_eval")
+    if max_step is not None and not (math.isfinite(float(max_step)) and float(max_step) > 0):
+        raise ParameterError(f"max_step must be a positive time, got {max_step!r}",
+                             parameter="max_step")
     xv = s.x0.copy()
     if isinstance(x0, Mapping):
         for k, v in x0.items():
             xv[model.state_index(k)] = float(v)
     elif x0 is not None:
         xv = np.asarray(x0, dtype=float).reshape(s.n_states)
-    uexpr = input_expressions(model, inputs, grid, input_dt)
+    plan = plan_inputs(model, inputs, t0, float(grid[-1]), input_dt)
+    uexpr = plan.expr
+    step = min(plan.max_step, float(max_step) if max_step is not None else math.inf)
+    seg_syms = ca.SX(0, 1)
+    if plan.breakpoints.size and s.u.numel():
+        # inside a segment [a, b] the inputs are read strictly inside it: at its ends they
+        # take their one-sided limits (an implicit step ending at a jump must not see the
+        # value after the jump)
+        a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
+        d = 1e-7 * (b_sym - a_sym)
+        t_in = ca.fmin(ca.fmax(s.t, a_sym + d), b_sym - d)
+        uexpr = ca.substitute(uexpr, s.t, t_in)
+        seg_syms = ca.vertcat(a_sym, b_sym)
     if s.u.numel():
         ode = ca.substitute(s.f, s.u, uexpr)
         quad = ca.substitute(_quad, s.u, uexpr) if _quad is not None else None
@@ -501,14 +546,23 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         xsym, xinit = s.x, xv
         a_scalar = float(atol_arr[0]) if atol_arr.size else \
             float(atol_in.ravel()[0]) if atol_in.size else 1e-9
-    pb = Problem(xsym, s.t, s.p, ode, model.param_values, xinit, grid, rtol, a_scalar,
-                 max_steps, quad)
+    pb = Problem(xsym, s.t, ca.vertcat(s.p, seg_syms), ode, model.param_values, xinit, grid,
+                 rtol, a_scalar, max_steps, quad, step)
     solver = SOLVERS[method]()
     if s.n_states == 0:  # a purely algebraic model: nothing to integrate
         stats: dict[str, Any] = {}
         t, x, status, message = grid, np.zeros((0, grid.size)), 0, "no states"
     else:
-        t, x, status, message, stats = solver.run(pb)
+        segs = _segments(grid, plan.breakpoints)
+        n_seg = seg_syms.numel()
+        t, x, status, message, stats = _integrate(
+            solver, pb, segs, lambda seg: np.array([seg[0], seg[-1]])[:n_seg])
+        # keep the output times only (the breakpoints were integration stops)
+        keep = np.isin(t, grid)
+        t, x = t[keep], x[:, keep]
+        if "quad" in stats:
+            stats["quad"] = stats["quad"][:, keep]
+    stats["max_step"] = step
     if scale is not None:
         x = x * scale[:, None]
     # divergence: the first time a state leaves the finite, bounded range
@@ -527,8 +581,8 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         if "quad" in stats:
             stats["quad"] = stats["quad"][:, 1:]
     if s.u.numel():
-        ufun = ca.Function("u", [s.t], [uexpr]).map(t.size)
-        u = ufun(t[None, :]).full().reshape(len(s.inputs), t.size)
+        ufun = ca.Function("u", [s.x, s.t, s.p], [plan.expr]).map(t.size)
+        u = ufun(x, t[None, :], model.param_values).full().reshape(len(s.inputs), t.size)
     else:
         u = np.zeros((0, t.size))
     res = SimulationResult(t=t, y=x, _outputs=None, u=u, state_names=list(s.states),
@@ -538,7 +592,6 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     if "quad" in stats:
         res.quadratures["quad"] = stats.pop("quad")
     return res
-
 
 # ---------------------------------------------------------------------------------------
 @dataclass

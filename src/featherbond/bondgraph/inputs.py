@@ -1,0 +1,483 @@
+"""Inputs given to :func:`~featherbond.bondgraph.simulate`: what each may read, and where
+it changes abruptly.
+
+An input spec is turned into one CasADi expression of the model's states ``x``, time
+``t`` and parameters ``p``, and the simulator is told its *breakpoints* (times where the
+input or its slope jumps) and its *shortest feature* (the shortest time over which it
+changes, a bound on the solver's step). The simulator integrates piecewise between the
+breakpoints and never lets a step exceed the shortest feature, so no input is ever
+stepped over.
+
+Forms of an input spec
+----------------------
+number
+    A constant.
+string
+    An expression (:mod:`featherbond.bondgraph.expr`) of ``t``, of the states (by state
+    name or element path), of the outputs that do not depend on an input, and of the
+    parameters. Used exactly; every comparison with ``t`` (``if_else(t > 5, ...)``) is a
+    breakpoint.
+:class:`SignalInput`
+    A CasADi expression built from named states and outputs: state feedback with an exact
+    (AD) Jacobian. It states its breakpoints and the largest step it tolerates.
+callable ``u(t)``
+    Any function of time. With an ``expression()`` method returning an expression of
+    ``t`` (the gusts do) it is used exactly; otherwise it is sampled every ``input_dt``
+    and interpolated linearly, the step is bounded by the sampling interval, and the
+    places where the samples jump are located by bisection and become breakpoints. A
+    callable that accepts only a scalar (``lambda t: 100 if 5 <= t < 5.01 else 0``) is
+    evaluated sample by sample.
+
+Any spec object may also offer ``breakpoints()`` (times, s) and ``shortest_feature()``
+(seconds, or ``None``); the simulator honours both.
+"""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .errors import AlgebraicLoopError, ParameterError, UnknownElementError
+from .expr import casadi_backend, parse
+
+__all__ = ["SignalInput", "InputPlan", "plan_inputs"]
+
+
+@dataclass(frozen=True)
+class SignalInput:
+    """An input computed from the model's own states and outputs (state feedback).
+
+    Parameters
+    ----------
+    build : callable
+        ``build(sym) -> casadi.SX`` (a scalar). ``sym`` maps ``"t"`` and every name in
+        ``reads`` to its CasADi expression in the model's ``x``, ``t`` and ``p``; the
+        result may combine them with any CasADi operation. The simulator substitutes it
+        for the input, so the Jacobian it hands to the solver includes the feedback
+        exactly (automatic differentiation).
+    reads : sequence of str
+        Names read: states (``p_m``, or the element path ``m`` as
+        :meth:`CompiledModel.state_index` accepts), outputs, or parameters. An output that
+        depends on any input is refused (:class:`AlgebraicLoopError`): reading it from an
+        input would be an algebraic loop.
+    breakpoints : sequence of float
+        Times (s) where the signal or its slope jumps; the integration restarts there.
+    max_step : float, optional
+        The largest solver step (s) this signal tolerates (its shortest feature).
+    description : str
+        What the signal is, for messages and records.
+
+    Examples
+    --------
+    A PD controller on a mass ``m`` (state ``p_m``, output ``x``)::
+
+        pd = SignalInput(lambda s: -kp * s["x"] - kd * s["p_m"] / m, reads=("x", "p_m"))
+        simulate(model, (0, 5), inputs={"F": pd})
+    """
+
+    build: Callable[[Mapping[str, Any]], Any]
+    reads: tuple[str, ...] = ()
+    breakpoints: tuple[float, ...] = ()
+    max_step: float | None = None
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not callable(self.build):
+            raise ParameterError(f"SignalInput: build must be callable, got "
+                                 f"{type(self.build).__name__}", parameter="build")
+        reads = (self.reads,) if isinstance(self.reads, str) else tuple(self.reads)
+        for r in reads:
+            if not isinstance(r, str) or not r:
+                raise ParameterError(f"SignalInput: reads must be names, got {r!r}",
+                                     parameter="reads")
+        object.__setattr__(self, "reads", reads)
+        bps = []
+        for b in np.atleast_1d(np.asarray(self.breakpoints, dtype=float)).ravel():
+            if not math.isfinite(float(b)):
+                raise ParameterError(f"SignalInput: breakpoint {b!r} is not finite",
+                                     parameter="breakpoints")
+            bps.append(float(b))
+        object.__setattr__(self, "breakpoints", tuple(sorted(bps)))
+        if self.max_step is not None:
+            ms = float(self.max_step)
+            if not (math.isfinite(ms) and ms > 0):
+                raise ParameterError(f"SignalInput: max_step must be a positive number of "
+                                     f"seconds, got {self.max_step!r}", parameter="max_step")
+            object.__setattr__(self, "max_step", ms)
+
+    def shortest_feature(self) -> float | None:
+        """The largest step the signal tolerates (``max_step``), s."""
+        return self.max_step
+
+
+@dataclass
+class InputPlan:
+    """The inputs of one run, ready for the solver.
+
+    Attributes
+    ----------
+    expr : casadi.SX
+        The input vector as an expression of the model's ``x``, ``t`` and ``p``.
+    breakpoints : numpy.ndarray
+        Sorted times strictly inside the run where some input jumps (restart points).
+    max_step : float
+        Bound on the solver's step (``inf`` when no input has a feature).
+    reads_states : bool
+        Whether any input depends on the states (feedback).
+    why : dict
+        Input name -> where its breakpoints and step bound come from (for messages).
+    """
+
+    expr: Any
+    breakpoints: np.ndarray
+    max_step: float
+    reads_states: bool
+    why: dict[str, str] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------------------------
+def _symbols(model: Any, names: Sequence[str], where: str) -> dict[str, Any]:
+    """``t`` and each name (state, element path, output, parameter) -> CasADi SX."""
+    s = model.system
+    table: dict[str, Any] = {"t": s.t}
+    for n in names:
+        if n == "t" or n in table:
+            continue
+        if n in s.states:
+            table[n] = s.x[s.states.index(n)]
+        elif n in s.outputs:
+            yi = s.y[s.outputs.index(n)]
+            feeds = [u for j, u in enumerate(s.inputs) if ca.depends_on(yi, s.u[j])]
+            if feeds:
+                raise AlgebraicLoopError(
+                    f"{where}: output {n!r} depends on the input(s) {', '.join(feeds[:5])}; "
+                    f"an input that reads it would be an algebraic loop (read states, or "
+                    f"outputs that do not depend on inputs)", elements=[n, *feeds[:5]])
+            table[n] = yi
+        elif n in s.params:
+            table[n] = s.p[s.params.index(n)]
+        else:
+            try:
+                table[n] = s.x[model.state_index(n)]
+            except UnknownElementError:
+                def brief(xs: Sequence[str]) -> str:
+                    return ", ".join(xs[:8]) + (" ..." if len(xs) > 8 else "") or "none"
+                raise UnknownElementError(
+                    f"{where}: no state or output named {n!r}; states: {brief(s.states)}; "
+                    f"outputs: {brief(s.outputs)}", elements=[n]) from None
+    return table
+
+
+def _method(spec: Any, name: str) -> Any:
+    """``spec.name()`` or ``spec.name`` (a field), else ``None``."""
+    v = getattr(spec, name, None)
+    if callable(v):
+        v = v()
+    return v
+
+
+def _stated(spec: Any, who: str) -> tuple[list[float], float]:
+    """Breakpoints and shortest feature a spec object states about itself."""
+    bps: list[float] = []
+    raw = _method(spec, "breakpoints")
+    if raw is not None:
+        arr = np.atleast_1d(np.asarray(raw, dtype=float)).ravel()
+        if not np.all(np.isfinite(arr)):
+            raise ParameterError(f"{who}: breakpoints() returned a non-finite time",
+                                 parameter=who)
+        bps = [float(b) for b in arr]
+    feat = _method(spec, "shortest_feature")
+    step = math.inf
+    if feat is not None:
+        step = float(feat)
+        if not step > 0 or math.isnan(step):
+            raise ParameterError(f"{who}: shortest_feature() must be a positive time, got "
+                                 f"{feat!r}", parameter=who)
+    return bps, step
+
+
+def _compare_roots(text: str, table: dict[str, Any], p_value: np.ndarray, p_sym: Any,
+                   x_sym: Any, t_sym: Any, t0: float, t1: float) -> list[float]:
+    """Times in [t0, t1] where a comparison of a time-only expression changes side."""
+    tree = ast.parse(text.strip(), mode="eval")
+    be = casadi_backend()
+    from .expr import Expr
+
+    out: list[float] = []
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.Compare):
+            continue
+        sub = ast.BinOp(left=node.left, op=ast.Sub(), right=node.comparators[0])
+        ex = Expr(text, sub, frozenset())
+        g = ex.evaluate(lambda n: table[n], be)
+        if isinstance(g, (int, float)):
+            continue
+        if x_sym.numel() and ca.depends_on(g, x_sym):
+            continue  # a state event: not located in advance
+        fn = ca.Function("g", [t_sym, p_sym], [g])
+        n = 4001
+        ts = np.linspace(t0, t1, n)
+        vals = np.asarray(fn.map(n)(ts[None, :], p_value)).ravel()
+        sg = np.sign(vals)
+        for k in np.flatnonzero(sg == 0):
+            out.append(float(ts[k]))
+        for k in np.flatnonzero(sg[:-1] * sg[1:] < 0):
+            a, b = float(ts[k]), float(ts[k + 1])
+            fa = float(vals[k])
+            for _ in range(200):  # bisection to machine precision
+                m = 0.5 * (a + b)
+                if m <= a or m >= b:
+                    break
+                fm = float(fn(m, p_value))
+                if fm == 0:
+                    a = b = m
+                    break
+                if (fm > 0) == (fa > 0):
+                    a, fa = m, fm
+                else:
+                    b = m
+            out.append(b)
+    return out
+
+
+class _Sampler:
+    """Evaluates a callable of time on arrays, or sample by sample when it needs scalars."""
+
+    def __init__(self, fn: Callable[..., Any], name: str):
+        self.fn = fn
+        self.name = name
+        self.scalar = False
+
+    def _fail(self, exc: BaseException) -> ParameterError:
+        return ParameterError(
+            f"input {self.name}: the callable failed ({type(exc).__name__}: {exc}); the "
+            f"expected form is u(t) taking a time in s (a float, or an array of times) and "
+            f"returning a finite number (or an array of the shape of t)",
+            parameter=self.name)
+
+    def many(self, ts: np.ndarray) -> np.ndarray:
+        if not self.scalar:
+            try:
+                with np.errstate(all="ignore"):
+                    vals = np.asarray(self.fn(ts), dtype=float).reshape(-1)
+                if vals.size == 1:
+                    vals = np.full(ts.size, float(vals[0]))
+                if vals.size == ts.size:
+                    return vals
+            except Exception:  # noqa: BLE001 - a user callable that only takes scalars
+                pass
+            self.scalar = True
+        try:
+            return np.array([float(np.asarray(self.fn(float(t)), dtype=float).reshape(-1)[0])
+                             for t in ts])
+        except Exception as exc:  # noqa: BLE001 - reported as the expected form
+            raise self._fail(exc) from None
+
+    def one(self, t: float) -> float:
+        return float(self.many(np.array([t]))[0])
+
+
+def _sampled(fn: Callable[..., Any], name: str, t0: float, t1: float, dt: float,
+             extra: Sequence[float]) -> tuple[Any, list[float]]:
+    """A linear interpolant of ``fn`` with its jumps located; returns (u(t) SX fn, jumps)."""
+    sampler = _Sampler(fn, name)
+    n = int(math.ceil((t1 - t0) / dt - 1e-9)) + 1
+    ts = np.union1d(t0 + dt * np.arange(n + 1), [e for e in extra if t0 <= e <= t1 + dt])
+    vals = sampler.many(ts)
+    if not np.all(np.isfinite(vals)):
+        k = int(np.argmax(~np.isfinite(vals)))
+        raise ParameterError(f"input {name}: the callable gives {vals[k]!r} at t = {ts[k]:.6g}"
+                             f" (inputs must be finite)", parameter=name)
+    jumps: list[float] = []
+    d = np.abs(np.diff(vals))
+    if d.size:
+        scale = max(float(np.max(np.abs(vals))), 1e-300)
+        thresh = max(1e-9 * scale, 20.0 * float(np.median(d)))
+        cand = np.flatnonzero(d > thresh)
+        if cand.size > 256:  # the largest changes only
+            cand = cand[np.argsort(d[cand])[-256:]]
+        knots_t, knots_v = list(ts), list(vals)
+        for k in sorted(int(c) for c in cand):
+            a, b = float(ts[k]), float(ts[k + 1])
+            fa, fb = float(vals[k]), float(vals[k + 1])
+            jump = abs(fb - fa)
+            for _ in range(60):
+                m = 0.5 * (a + b)
+                if m <= a or m >= b:
+                    break
+                fm = sampler.one(m)
+                if abs(fm - fa) >= abs(fb - fm):
+                    b, fb = m, fm
+                else:
+                    a, fa = m, fm
+            if abs(fb - fa) > 0.5 * jump and b - a <= 1e-9 * max(1.0, abs(b)):
+                jumps.append(b)
+                knots_t += [a, b]
+                knots_v += [fa, fb]
+        order = np.argsort(knots_t, kind="stable")
+        kt = np.asarray(knots_t)[order]
+        kv = np.asarray(knots_v)[order]
+        keep = np.concatenate([[True], np.diff(kt) > 0])
+        ts, vals = kt[keep], kv[keep]
+    interp = ca.interpolant(f"u_{abs(hash(name))}", "linear", [ts], vals)
+    return interp, jumps
+
+
+def _feedback_callable(spec: Any) -> bool:
+    """A plain callable taking (t, x, y): refused (see the message)."""
+    try:
+        sig = inspect.signature(spec)
+    except (TypeError, ValueError):
+        return False
+    pos = [p for p in sig.parameters.values()
+           if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)
+           and p.default is p.empty]
+    return len(pos) >= 2
+
+
+def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: float,
+                input_dt: float | None = None) -> InputPlan:
+    """Resolve the input specs of a run into one expression, breakpoints and a step bound.
+
+    Parameters
+    ----------
+    model : CompiledModel
+    inputs : mapping
+        Input name -> spec (see the module docstring). Inputs not given keep their
+        nominal value.
+    t0, t1 : float
+        The run's interval.
+    input_dt : float, optional
+        Sampling interval of callables without an exact expression (default
+        ``(t1 - t0) / 4000``, at least 1e-4 s).
+
+    Raises
+    ------
+    UnknownElementError
+        An unknown input, or a name read by an input that is no state or output.
+    AlgebraicLoopError
+        An input reads an output that depends on an input.
+    ParameterError
+        A spec of the wrong form, or a non-finite value.
+    """
+    s = model.system
+    given = dict(inputs or {})
+    unknown = [k for k in given if k not in s.inputs]
+    if unknown:
+        raise UnknownElementError(
+            f"{s.name}: no input named {unknown[0]!r}; inputs are: "
+            f"{', '.join(s.inputs[:12]) or 'none'}{' ...' if len(s.inputs) > 12 else ''}",
+            elements=[unknown[0]])
+    if input_dt is None:
+        input_dt = max((t1 - t0) / 4000.0, 1e-4)
+    elif not (math.isfinite(float(input_dt)) and float(input_dt) > 0):
+        raise ParameterError(f"input_dt must be a positive time, got {input_dt!r}",
+                             parameter="input_dt")
+    p_val = model.param_values
+    items: list[Any] = []
+    bps: list[float] = []
+    step = math.inf
+    why: dict[str, str] = {}
+    shared: dict[int, tuple[Any, list[float], float]] = {}
+
+    def add_string(text: str, name: str) -> tuple[Any, list[float]]:
+        ex = parse(text, where=f"input {name}")
+        table = _symbols(model, sorted(ex.names), f"input {name}")
+        val = ex.evaluate(lambda n: table[n], casadi_backend())
+        roots = _compare_roots(ex.text, table, p_val, s.p, s.x, s.t, t0, t1)
+        return ca.SX(val) if isinstance(val, (int, float)) else val, roots
+
+    for name in s.inputs:
+        spec = given.get(name, s.input_nominal.get(name, 0.0))
+        if isinstance(spec, bool):
+            raise ParameterError(f"input {name}: a boolean is not an input value",
+                                 parameter=name)
+        if isinstance(spec, (int, float, np.floating, np.integer)):
+            if not math.isfinite(float(spec)):
+                raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)
+            items.append(ca.SX(float(spec)))
+            continue
+        if isinstance(spec, str):
+            val, roots = add_string(spec, name)
+            items.append(val)
+            bps += roots
+            gaps = np.diff(np.unique(roots))
+            if gaps.size and gaps.min() > 0:
+                step = min(step, float(gaps.min()))
+            if roots:
+                why[name] = f"{len(roots)} comparison(s) with t"
+            continue
+        if isinstance(spec, SignalInput):
+            table = _symbols(model, spec.reads, f"input {name}")
+            try:
+                val = spec.build(dict(table))
+            except (KeyError, TypeError, RuntimeError, NotImplementedError) as exc:
+                raise ParameterError(f"input {name}: SignalInput.build failed "
+                                     f"({type(exc).__name__}: {exc}); it gets a mapping of "
+                                     f"'t' and {', '.join(spec.reads) or 'no names'} to "
+                                     f"CasADi SX and must return a scalar SX",
+                                     parameter=name) from None
+            if isinstance(val, (int, float)):
+                val = ca.SX(float(val))
+            if not isinstance(val, ca.SX) or val.numel() != 1:
+                raise ParameterError(f"input {name}: SignalInput.build must return a scalar "
+                                     f"casadi.SX, got {type(val).__name__}", parameter=name)
+            extra = set(ca.symvar(val)) - set(ca.symvar(ca.vertcat(s.x, s.t, s.p)))
+            if extra:
+                raise ParameterError(f"input {name}: SignalInput.build used symbols that are "
+                                     f"not the model's ({', '.join(map(str, extra))}); build "
+                                     f"from the mapping it is given", parameter=name)
+            items.append(val)
+            bps += list(spec.breakpoints)
+            if spec.max_step is not None:
+                step = min(step, spec.max_step)
+            why[name] = spec.description or "SignalInput"
+            continue
+        if callable(spec):
+            stated_bps, stated_step = _stated(spec, f"input {name}")
+            expr_text = spec.expression() if hasattr(spec, "expression") else None
+            if isinstance(expr_text, str):
+                # an exact expression of t offered by the signal itself (e.g. a 1-cos gust)
+                val, roots = add_string(expr_text, name)
+                items.append(val)
+                bps += roots + stated_bps
+                step = min(step, stated_step)
+                why[name] = f"exact expression of {type(spec).__name__}"
+                continue
+            if _feedback_callable(spec):
+                raise ParameterError(
+                    f"input {name}: a callable of (t, x, y) is not supported (its Jacobian "
+                    f"would be finite differences through a callback); give "
+                    f"SignalInput(build, reads=(...)) instead, which enters the Jacobian "
+                    f"exactly, or a callable u(t) of time only", parameter=name)
+            if id(spec) in shared:
+                val, jumps, dt = shared[id(spec)]
+            else:
+                dt = min(float(input_dt), stated_step)
+                interp, jumps = _sampled(spec, name, t0, t1, dt, stated_bps)
+                val = interp(s.t)
+                shared[id(spec)] = (val, jumps, dt)
+            items.append(val)
+            bps += jumps + stated_bps
+            step = min(step, dt)
+            why[name] = f"sampled every {dt:.3g} s, {len(jumps)} jump(s) located"
+            continue
+        raise ParameterError(f"input {name}: cannot use {type(spec).__name__} as an input; "
+                             f"give a number, an expression string, a SignalInput or a "
+                             f"callable u(t)", parameter=name)
+    expr = ca.vertcat(*items) if items else ca.SX(0, 1)
+    tol = 1e-12 * max(1.0, abs(t0), abs(t1))
+    inside = sorted(b for b in bps if t0 + tol < b < t1 - tol)
+    merged: list[float] = []
+    for b in inside:
+        if not merged or b - merged[-1] > tol:
+            merged.append(b)
+    reads = bool(s.x.numel()) and bool(ca.depends_on(expr, s.x)) if items else False
+    return InputPlan(expr, np.asarray(merged, dtype=float), step, reads, why)
