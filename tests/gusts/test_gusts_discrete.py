@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 
 from featherbond.gusts import (
+    DrydenTurbulence,
     GustError,
     OneMinusCosineGust,
     PulseGust,
     RampGust,
     StepGust,
+    ZeroGust,
 )
 
 VM, DM, V, T0 = 3.0, 2.0, 4.0, 0.5  # m/s, m, m/s, s
@@ -122,3 +124,48 @@ def test_bad_discrete_parameters_raise_naming_parameter(factory, parameter, bad)
     assert repr(bad) in message or str(bad) in message
     assert info.value.parameter == parameter
     assert isinstance(info.value, ValueError)
+
+
+# -- breakpoints and shortest features (what a simulator restarts at and bounds its step by)
+
+
+@pytest.mark.parametrize("gust, bps, feature", [
+    (StepGust(2.0, 1.0), (1.0,), None),
+    (RampGust(2.0, 1.0, 0.5), (1.0, 1.5), 0.5),
+    (PulseGust(2.0, 1.0, 0.01), (1.0, 1.01), 0.01),
+    (OneMinusCosineGust(3.0, 2.0, 10.0, t_start=1.0), (1.0, 1.2), 0.2),
+    (OneMinusCosineGust(3.0, 2.0, 10.0, t_start=1.0, hold=False), (1.0, 1.4), 0.2),
+    (ZeroGust(), (), None),
+])
+def test_discrete_gust_states_its_breakpoints_and_shortest_feature(gust, bps, feature):
+    np.testing.assert_allclose(gust.breakpoints(), bps, rtol=1e-12)
+    assert gust.shortest_feature() == (None if feature is None else pytest.approx(feature))
+
+
+@pytest.mark.parametrize("gust", [StepGust(2.0, 1.0), PulseGust(2.0, 1.0, 0.01),
+                                  RampGust(2.0, 1.0, 0.5)])
+def test_the_value_or_slope_changes_at_each_breakpoint(gust):
+    # the one-sided slopes differ at a breakpoint (a jump shows as a huge slope)
+    h = 1e-7
+    for b in gust.breakpoints():
+        left = (gust(b - h) - gust(b - 2 * h)) / h
+        right = (gust(b + 2 * h) - gust(b + h)) / h
+        jump = abs(gust(b + h) - gust(b - h))
+        assert jump > 1e-3 or abs(right - left) > 1e-3
+
+
+def test_combinators_carry_breakpoints_and_features():
+    p = PulseGust(1.0, 1.0, 0.01)
+    r = RampGust(1.0, 2.0, 0.5)
+    np.testing.assert_allclose(p.delayed(0.5).breakpoints(), (1.5, 1.51))
+    assert p.scaled(3.0).breakpoints() == p.breakpoints()
+    total = p + r
+    np.testing.assert_allclose(total.breakpoints(), (1.0, 1.01, 2.0, 2.5))
+    assert total.shortest_feature() == pytest.approx(0.01)
+    assert (StepGust(1.0) + ZeroGust()).shortest_feature() is None
+
+
+def test_turbulence_feature_is_its_sample_spacing():
+    d = DrydenTurbulence("w", 1.0, 50.0, 10.0, duration=2.0, dt=0.02, seed=0, t_start=0.5)
+    assert d.shortest_feature() == pytest.approx(0.02)
+    assert d.breakpoints() == (pytest.approx(0.5), pytest.approx(d.t_end))

@@ -288,8 +288,13 @@ def _sampled(fn: Callable[..., Any], name: str, t0: float, t1: float, dt: float,
              extra: Sequence[float]) -> tuple[Any, list[float]]:
     """A linear interpolant of ``fn`` with its jumps located; returns (u(t) SX fn, jumps)."""
     sampler = _Sampler(fn, name)
-    n = int(math.ceil((t1 - t0) / dt - 1e-9)) + 1
-    ts = np.union1d(t0 + dt * np.arange(n + 1), [e for e in extra if t0 <= e <= t1 + dt])
+    # the samples are aligned on the first stated breakpoint (a sampled record's first
+    # sample), so a signal that is linear between its own samples is reproduced exactly
+    origin = float(min(extra)) if len(extra) else t0
+    k0 = math.floor((t0 - origin) / dt)
+    k1 = math.ceil((t1 - origin) / dt) + 1
+    grid = origin + dt * np.arange(k0, k1 + 1)
+    ts = np.union1d(np.clip(grid, t0, None), [e for e in extra if t0 <= e <= t1 + dt])
     vals = sampler.many(ts)
     if not np.all(np.isfinite(vals)):
         k = int(np.argmax(~np.isfinite(vals)))
@@ -355,8 +360,9 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
     t0, t1 : float
         The run's interval.
     input_dt : float, optional
-        Sampling interval of callables without an exact expression (default
-        ``(t1 - t0) / 4000``, at least 1e-4 s).
+        Sampling interval of callables without an exact expression (default: the
+        callable's own ``shortest_feature()`` if it states one, else ``(t1 - t0) / 4000``,
+        at least 1e-4 s). The solver's step is bounded by it.
 
     Raises
     ------
@@ -375,6 +381,7 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
             f"{s.name}: no input named {unknown[0]!r}; inputs are: "
             f"{', '.join(s.inputs[:12]) or 'none'}{' ...' if len(s.inputs) > 12 else ''}",
             elements=[unknown[0]])
+    dt_given = input_dt is not None
     if input_dt is None:
         input_dt = max((t1 - t0) / 4000.0, 1e-4)
     elif not (math.isfinite(float(input_dt)) and float(input_dt) > 0):
@@ -460,7 +467,10 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
             if id(spec) in shared:
                 val, jumps, dt = shared[id(spec)]
             else:
-                dt = min(float(input_dt), stated_step)
+                # a signal that states its shortest feature (a sampled record's spacing)
+                # is sampled at it, unless input_dt asks for finer
+                dt = stated_step if math.isfinite(stated_step) and not dt_given else \
+                    min(float(input_dt), stated_step)
                 interp, jumps = _sampled(spec, name, t0, t1, dt, stated_bps)
                 val = interp(s.t)
                 shared[id(spec)] = (val, jumps, dt)

@@ -110,6 +110,19 @@ class Gust(ABC):
         """
         return None
 
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times (s) where the velocity or its slope jumps, sorted.
+
+        A simulator restarts its integration at each of them, so a short gust is never
+        stepped over. The base class has none.
+        """
+        return ()
+
+    def shortest_feature(self) -> float | None:
+        """The shortest time (s) over which the gust changes, a bound on a solver's step;
+        ``None`` when it has no such scale (calm air, a step)."""
+        return None
+
     # -- combinators -------------------------------------------------------------------------
 
     def delayed(self, tau: float) -> Gust:
@@ -205,6 +218,12 @@ class DelayedGust(Gust):
     def expression(self, t: str = "t") -> str | None:
         return self.gust.expression(f"({t} - {self.tau!r})")
 
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(b + self.tau for b in self.gust.breakpoints())
+
+    def shortest_feature(self) -> float | None:
+        return self.gust.shortest_feature()
+
     def delayed(self, tau: float) -> Gust:
         return DelayedGust(self.gust, self.tau + check_finite("tau", tau))
 
@@ -235,6 +254,12 @@ class ScaledGust(Gust):
     def expression(self, t: str = "t") -> str | None:
         inner = self.gust.expression(t)
         return None if inner is None else f"{self.k!r}*({inner})"
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return self.gust.breakpoints()
+
+    def shortest_feature(self) -> float | None:
+        return self.gust.shortest_feature()
 
     def __repr__(self) -> str:
         return f"ScaledGust({self.gust!r}, k={self.k!r})"
@@ -272,6 +297,13 @@ class SumGust(Gust):
         if any(p is None for p in parts):
             return None
         return " + ".join(f"({p})" for p in parts)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(sorted({b for g in self.terms for b in g.breakpoints()}))
+
+    def shortest_feature(self) -> float | None:
+        feats = [f for f in (g.shortest_feature() for g in self.terms) if f is not None]
+        return min(feats) if feats else None
 
     def __repr__(self) -> str:
         return "SumGust([" + ", ".join(repr(g) for g in self.terms) + "])"

@@ -33,6 +33,10 @@ class StepGust(Gust):
     def expression(self, t: str = "t") -> str | None:
         return f"if_else({t} < {self.t_start!r}, 0.0, {self.amplitude!r})"
 
+    def breakpoints(self) -> tuple[float, ...]:
+        """The step time."""
+        return (self.t_start,)
+
     def _evaluate(self, t: FloatArray) -> FloatArray:
         return np.where(t >= self.t_start, self.amplitude, 0.0)
 
@@ -64,6 +68,14 @@ class RampGust(Gust):
     def expression(self, t: str = "t") -> str | None:
         return (f"{self.amplitude!r}*min(max(({t} - {self.t_start!r})/{self.rise_time!r}, 0.0),"
                 f" 1.0)")
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Start and end of the ramp (its slope jumps there)."""
+        return (self.t_start, self.t_start + self.rise_time)
+
+    def shortest_feature(self) -> float | None:
+        """The rise time."""
+        return self.rise_time
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         frac = np.clip((t - self.t_start) / self.rise_time, 0.0, 1.0)
@@ -100,6 +112,14 @@ class PulseGust(Gust):
         end = self.t_start + self.duration
         return (f"if_else({t} < {self.t_start!r}, 0.0, "
                 f"if_else({t} < {end!r}, {self.amplitude!r}, 0.0))")
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Leading and trailing edges."""
+        return (self.t_start, self.t_start + self.duration)
+
+    def shortest_feature(self) -> float | None:
+        """The pulse width."""
+        return self.duration
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         inside = (t >= self.t_start) & (t < self.t_start + self.duration)
@@ -180,6 +200,15 @@ class OneMinusCosineGust(Gust):
         after = repr(vm) if self.hold else "0.0"
         x_end = dm if self.hold else 2.0 * dm
         return f"if_else({x} < 0.0, 0.0, if_else({x} > {x_end!r}, {after}, {shape}))"
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Onset and the end of the profile (the peak with ``hold``, else back at zero),
+        where the slope (with ``hold``) or the curvature jumps."""
+        return (self.t_start, self.t_start + self.duration)
+
+    def shortest_feature(self) -> float | None:
+        """Time from onset to the peak, ``length_m / airspeed``."""
+        return self.length_m / self.airspeed
 
     def _evaluate(self, t: FloatArray) -> FloatArray:
         x = self.airspeed * (t - self.t_start)

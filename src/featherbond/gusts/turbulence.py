@@ -489,6 +489,16 @@ class _SampledTurbulence(Gust):
         """Last sample time, s (``>= t_start + duration``); the gust is zero after it."""
         return float(self._times[-1])
 
+    def breakpoints(self) -> tuple[float, ...]:
+        """First and last sample times: the signal is zero outside its record, so it may
+        jump there."""
+        return (float(self._times[0]), float(self._times[-1]))
+
+    def shortest_feature(self) -> float | None:
+        """The sample spacing ``dt``: the signal is linear between samples, so a solver
+        step must not cross more than one of them."""
+        return self.dt
+
     def psd(self, omega: ArrayLike) -> Any:
         """Analytic one-sided PSD of this process at ``omega`` (rad/s), (m/s)**2/(rad/s)."""
         raise NotImplementedError
