@@ -163,3 +163,96 @@ def test_to_control_keeps_dotted_names_as_double_underscores():
     assert ss.input_labels == ["a__u"] and ss.output_labels == ["a__y"]
     resp = lin.step_response(np.linspace(0, 10, 101))
     assert np.asarray(resp.outputs).ravel()[-1] == pytest.approx(2.0, rel=1e-3)
+
+
+# ---------------------------------------------------------------------------------------
+# linearization along a trajectory (at=T) and conversion of input- or output-less models
+# ---------------------------------------------------------------------------------------
+G_L = 9.81  # gravity over length, 1/s^2 (unit inertia)
+
+
+def torque_pendulum() -> fb.BondGraph:
+    """A pendulum of unit inertia, ``theta'' = -G_L sin(theta) - 0.1 theta' + T``: a
+    capacitor with the law ``e = G_L sin(q)`` on a 1-junction with the inertia."""
+    g = fb.BondGraph("pendulum")
+    g.add(fb.MSe("T"))
+    g.add(fb.One("w"))
+    g.add(fb.I("J", 1.0, initial=0.0))
+    g.add(fb.C("k", 1.0, initial=2.0, law=f"{G_L}*sin(q)"))
+    g.add(fb.R("b", 0.1))
+    for e in ("T", "J", "k", "b"):
+        g.connect("w", e) if e != "T" else g.connect("T", "w")
+    g.output("theta", "k.q")
+    return g
+
+
+def test_linearize_at_a_time_uses_the_state_the_run_reached():
+    m = fb.compile_model(fb.derive(torque_pendulum()))
+    drive = "0.5*sin(3*t)"
+    lin = fb.linearize(m, at=1.3, signals={"T": drive},
+                       simulate_options={"rtol": 1e-10, "atol": 1e-12})
+    run = fb.simulate(m, (0, 1.3), t_eval=[1.3], inputs={"T": drive}, rtol=1e-10, atol=1e-12)
+    assert lin.time == 1.3
+    np.testing.assert_allclose(lin.x0, run.y[:, -1], rtol=1e-12)
+    np.testing.assert_allclose(lin.u0, [0.5 * math.sin(3 * 1.3)], rtol=1e-12)
+    # the operating point moved (theta started at 2 rad): the model is not the t = 0 one
+    q = lin.x0[m.state_index("q_k")]
+    assert abs(q - 2.0) > 0.1
+    # physics: d(p')/dq = -G_L cos(theta) at the point reached; exact, also by differences
+    i_p, i_q = m.state_index("p_J"), m.state_index("q_k")
+    assert lin.A[i_p, i_q] == pytest.approx(-G_L * math.cos(q), rel=1e-12)
+    A_fd, B_fd = fb.finite_difference_jacobians(m, lin.x0, lin.u0, lin.time)
+    np.testing.assert_allclose(lin.A, A_fd, atol=1e-6)
+    np.testing.assert_allclose(lin.B, B_fd, atol=1e-6)
+    at0 = fb.linearize(m)
+    assert at0.A[i_p, i_q] == pytest.approx(-G_L * math.cos(2.0), rel=1e-12)
+    assert at0.time == 0.0
+
+
+def test_linearize_at_the_start_time_is_the_plain_linearization():
+    m = fb.compile_model(fb.derive(torque_pendulum()))
+    np.testing.assert_allclose(fb.linearize(m, at=0.0).A, fb.linearize(m).A)
+
+
+def test_linearize_at_before_t0_or_signals_without_at_are_parameter_errors():
+    m = fb.compile_model(fb.derive(torque_pendulum()))
+    with pytest.raises(fb.ParameterError, match="at"):
+        fb.linearize(m, t0=1.0, at=0.5)
+    with pytest.raises(fb.ParameterError, match="at=T"):
+        fb.linearize(m, signals={"T": 1.0})
+    with pytest.raises(fb.ParameterError, match="t_eval"):
+        fb.linearize(m, at=1.0, simulate_options={"t_eval": [1.0]})
+
+
+def test_linearize_at_a_time_the_run_cannot_reach_is_a_simulation_error():
+    m = fb.compile_model(fb.derive(torque_pendulum()))
+    with pytest.raises(fb.SimulationError, match="at = 1"):
+        fb.linearize(m, at=1.0, simulate_options={"max_steps": 2})
+
+
+def test_model_without_inputs_converts_to_python_control():
+    # the README's RLC: a constant source, so no inputs, one output
+    control = pytest.importorskip("control")
+    lin = fb.linearize(fb.compile_model(fb.derive(ex.rlc_series())))
+    assert lin.B.shape[1] == 0
+    sys = lin.to_control()
+    assert (sys.ninputs, sys.noutputs, sys.nstates) == (0, len(lin.outputs), 2)
+    np.testing.assert_allclose(np.sort_complex(control.poles(sys)),
+                               np.sort_complex(lin.poles()), rtol=1e-12)
+    one = lin.select(outputs=["i"]).to_control()
+    assert (one.ninputs, one.noutputs) == (0, 1)
+    assert one.output_labels == ["i"]
+    # the free response from a charged capacitor: python-control against the nonlinear run
+    x0 = np.array([0.0, 0.02])  # q_C = C * 1 V
+    t = np.linspace(0, 1, 11)
+    resp = control.initial_response(one, T=t, X0=x0)
+    m = fb.compile_model(fb.derive(ex.rlc_series(v=0.0)))
+    run = fb.simulate(m, (0, 1), t_eval=t, x0=x0, rtol=1e-10, atol=1e-14)
+    np.testing.assert_allclose(np.ravel(resp.outputs), run["i"], atol=1e-6)
+
+
+def test_model_without_outputs_converts_to_python_control():
+    pytest.importorskip("control")
+    lin = fb.linearize(fb.compile_model(fb.derive(torque_pendulum()))).select(outputs=[])
+    sys = lin.to_control()
+    assert (sys.ninputs, sys.noutputs) == (1, 0)

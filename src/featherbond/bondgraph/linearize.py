@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 
 from .compile import CompiledModel
-from .errors import UnknownElementError
+from .errors import ParameterError, SimulationError, UnknownElementError
 
 
 def control_name(name: str) -> str:
@@ -24,7 +24,19 @@ def control_name(name: str) -> str:
 
 @dataclass
 class LinearModel:
-    """A linear state-space model with named states, inputs and outputs."""
+    """A linear state-space model with named states, inputs and outputs.
+
+    Attributes
+    ----------
+    A, B, C, D : numpy.ndarray
+        ``dx' = A dx + B du``, ``dy = C dx + D du``.
+    states, inputs, outputs : list of str
+    name : str
+    x0, u0 : numpy.ndarray or None
+        The operating point (states and inputs) the model was linearized at.
+    time : float
+        The time of the operating point (``at`` of :func:`linearize`, else ``t0``).
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -36,6 +48,7 @@ class LinearModel:
     name: str = "linearized"
     x0: np.ndarray | None = None
     u0: np.ndarray | None = None
+    time: float = 0.0
 
     @property
     def shapes(self) -> dict[str, tuple[int, int]]:
@@ -59,7 +72,8 @@ class LinearModel:
         iy = idx(outputs, self.outputs, "output")
         return LinearModel(self.A, self.B[:, iu], self.C[iy, :], self.D[np.ix_(iy, iu)],
                            self.states, [self.inputs[i] for i in iu],
-                           [self.outputs[i] for i in iy], self.name, self.x0, self.u0)
+                           [self.outputs[i] for i in iy], self.name, self.x0,
+                           None if self.u0 is None else self.u0[iu], self.time)
 
     def poles(self) -> np.ndarray:
         """Eigenvalues of A."""
@@ -95,14 +109,26 @@ class LinearModel:
         python-control reserves ``.`` for addressing subsystems (``'P.u[0]'``), so the
         dots of featherbond's dotted names become ``__`` (``wing_r.gust`` ->
         ``wing_r__gust``); :func:`control_name` does the same to a single name.
+
+        A model without inputs or without outputs converts too (python-control 0.10 turns
+        a 1 x 0 ``D`` into 0 x 0 and refuses it; the matrices are then set after
+        construction).
         """
         import control
 
-        return control.ss(self.A, self.B, self.C, self.D,
-                          states=[control_name(n) for n in self.states],
-                          inputs=[control_name(n) for n in self.inputs],
-                          outputs=[control_name(n) for n in self.outputs],
-                          name=control_name(self.name))
+        states = [control_name(n) for n in self.states]
+        outputs = [control_name(n) for n in self.outputs]
+        name = control_name(self.name)
+        if self.D.shape == (1, 0):
+            sys = control.ss(self.A, self.B, np.zeros((0, self.A.shape[0])), np.zeros((0, 0)),
+                             states=states, name=name)
+            sys.C = np.asarray(self.C, dtype=float).reshape(1, self.A.shape[0])
+            sys.D = np.zeros((1, 0))
+            sys.set_outputs(outputs)
+            return sys
+        return control.ss(self.A, self.B, self.C, self.D, states=states,
+                          inputs=[control_name(n) for n in self.inputs], outputs=outputs,
+                          name=name)
 
     def step_response(self, t: Any, input: int | str = 0, output: int | str = 0) -> Any:
         """Step response (python-control ``TimeResponseData``) from one input to one output."""
@@ -146,18 +172,45 @@ class LinearModel:
 
 def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 0.0,
               inputs: Sequence[str] | None = None,
-              outputs: Sequence[str] | None = None) -> LinearModel:
-    """Linearize ``model`` at ``(x0, u0, t0)`` with exact (AD) derivatives.
+              outputs: Sequence[str] | None = None, *, at: float | None = None,
+              signals: Mapping[str, Any] | None = None,
+              simulate_options: Mapping[str, Any] | None = None) -> LinearModel:
+    """Linearize ``model`` with exact (AD) derivatives, at a point or along a trajectory.
 
     Parameters
     ----------
     model : CompiledModel
     x0 : array or mapping, optional
-        Operating point (default: the initial states). A mapping sets states by name.
+        The operating point's states (default: the initial states). A mapping sets states
+        by name. With ``at``, the initial states of the run to ``at`` instead.
     u0 : array or mapping, optional
-        Input values at the operating point (default zero).
+        The operating point's inputs (default: the declared nominal values, zero where
+        none is declared; with ``at``, the inputs applied at ``at``).
+    t0 : float
+        The operating point's time; with ``at``, the start of the run.
     inputs, outputs : sequences of names, optional
         Keep only these (default: all).
+    at : float, optional
+        Simulate from ``(t0, x0)`` to ``at`` and linearize at the state reached, as 20-SIM
+        linearizes at the current simulation state. The linear model is the open-loop one
+        at that point (every input stays an input, feedback inputs included).
+    signals : mapping, optional
+        The inputs applied during that run, the specs :func:`simulate` takes as
+        ``inputs`` (numbers, expressions, :class:`SignalInput`, callables).
+    simulate_options : mapping, optional
+        Other keyword arguments of :func:`simulate` for that run (``rtol``, ``method``...).
+
+    Returns
+    -------
+    LinearModel
+        With ``x0``, ``u0`` and ``time`` recording the operating point.
+
+    Raises
+    ------
+    SimulationError
+        When the run to ``at`` does not finish.
+    ParameterError
+        ``at`` before ``t0``, or ``signals`` / ``simulate_options`` without ``at``.
     """
     s = model.system
     xv = s.x0.copy()
@@ -166,8 +219,35 @@ def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 
             xv[model.state_index(k)] = float(v)
     elif x0 is not None:
         xv = np.asarray(x0, dtype=float).reshape(s.n_states)
-    uv = model._u(u0)
-    args = (xv, uv, t0, model.param_values)
+    t_op = float(t0)
+    if at is None:
+        if signals is not None or simulate_options is not None:
+            raise ParameterError("signals and simulate_options are used only with at=T "
+                                 "(linearize along a trajectory)", parameter="at")
+        uv = model._u(u0)
+    else:
+        from .simulate import simulate
+
+        t_at = float(at)
+        if not np.isfinite(t_at) or t_at < t_op:
+            raise ParameterError(f"at = {at!r} must be a finite time not before t0 = {t0!r}",
+                                 parameter="at")
+        if t_at > t_op:
+            opts = dict(simulate_options or {})
+            for k in ("t_eval", "n_out", "x0", "inputs"):
+                if k in opts:
+                    raise ParameterError(f"simulate_options may not set {k!r} (linearize "
+                                         f"sets it)", parameter=k)
+            res = simulate(model, (t_op, t_at), t_eval=[t_at], x0=xv, inputs=signals, **opts)
+            if not res.success:
+                raise SimulationError(f"{s.name}: the run to at = {t_at:g} s did not finish: "
+                                      f"{res.message}")
+            xv = res.y[:, -1].copy()
+            uv = res.u[:, -1].copy() if u0 is None else model._u(u0)
+        else:
+            uv = model._u(u0)
+        t_op = t_at
+    args = (xv, uv, t_op, model.param_values)
     A = np.asarray(ca.densify(model.jac_x(*args)), dtype=float).reshape(s.n_states, s.n_states)
     B = np.asarray(ca.densify(model.jac_u(*args)), dtype=float).reshape(s.n_states,
                                                                         len(s.inputs))
@@ -176,7 +256,7 @@ def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 
     C = np.asarray(ca.densify(Cm), dtype=float).reshape(len(s.outputs), s.n_states)
     D = np.asarray(ca.densify(Dm), dtype=float).reshape(len(s.outputs), len(s.inputs))
     lin = LinearModel(A, B, C, D, list(s.states), list(s.inputs), list(s.outputs), s.name,
-                      xv, uv)
+                      xv, uv, t_op)
     if inputs is not None or outputs is not None:
         lin = lin.select(inputs, outputs)
     return lin
