@@ -95,11 +95,16 @@ class LinearModel:
         return w[np.isfinite(w) & (np.abs(w) < 1e12)]
 
     def pole_counts(self, tol: float = 1e-8) -> dict[str, int]:
-        """Counts of poles at the origin, in the open right half plane and the left."""
+        """Counts of poles at the origin, in the open right half plane and the left.
+
+        A pole is at the origin when ``|lambda| <= tol * max|lambda|`` (the model's own
+        scale), and in the right half plane when its real part exceeds ``tol`` times its
+        own modulus: a slow unstable pair of a stiff model is not hidden by its fast poles.
+        """
         lam = self.poles()
         scale = max(1.0, float(np.max(np.abs(lam)))) if lam.size else 1.0
         origin = np.abs(lam) <= tol * scale
-        rhp = (lam.real > tol * scale) & ~origin
+        rhp = (lam.real > tol * np.maximum(np.abs(lam), 1.0)) & ~origin
         return {"origin": int(origin.sum()), "rhp": int(rhp.sum()),
                 "lhp": int((~origin & ~rhp).sum()), "total": int(lam.size)}
 

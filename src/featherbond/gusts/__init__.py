@@ -11,6 +11,8 @@ Every signal is a :class:`Gust`: call it with a time (s, scalar or array) to get
   :func:`low_altitude_parameters`.
 * :class:`SpanwiseFront` (:mod:`featherbond.gusts.front`): one gust hitting spanwise
   stations in turn.
+* :class:`GustField` (:mod:`featherbond.gusts.field`): a gust as a frozen world-frame
+  field ``w(x, y, t)``, sampled by a vehicle where its parts are.
 * :func:`make_gust`: build any of these from a plain dict (model files, sweep specs).
 
 This layer depends only on NumPy and SciPy. See ``docs/gusts.md`` for formulas, units and
@@ -22,6 +24,7 @@ from __future__ import annotations
 from .base import DelayedGust, Gust, ScaledGust, SumGust, ZeroGust
 from .discrete import OneMinusCosineGust, PulseGust, RampGust, StepGust
 from .errors import GustError
+from .field import GustField
 from .front import SpanwiseFront
 from .registry import gust_kinds, make_gust, register_gust_kind
 from .turbulence import (
@@ -53,6 +56,7 @@ __all__ = [
     "von_karman_psd",
     "W20_MPS",
     "SpanwiseFront",
+    "GustField",
     "make_gust",
     "gust_kinds",
     "register_gust_kind",

@@ -20,7 +20,10 @@ from ..bondgraph.errors import ModelFileError, ParameterError
 
 #: parameters that may be zero or negative (everything else must be positive)
 MAY_BE_ZERO = {"mechanism.initial_crank_angle", "feather.controller_assist",
-               "body.root_offset"}
+               "body.root_offset", "flight.gravity"}
+#: positions: any sign
+ANY_SIGN = {"mechanism.initial_crank_angle", "mechanism.lateral_position",
+            "mechanism.vertical_position"}
 
 
 @dataclass
@@ -178,7 +181,9 @@ class VehicleParameters:
 def _check(key: str, value: float) -> None:
     if not math.isfinite(value):
         raise ParameterError(f"vehicle parameter {key} = {value!r} is not finite", parameter=key)
-    if key not in MAY_BE_ZERO and value <= 0:
+    if key in ANY_SIGN:
+        return
+    if key in MAY_BE_ZERO and value < 0 or key not in MAY_BE_ZERO and value <= 0:
         raise ParameterError(f"vehicle parameter {key} = {value:g} is non-physical: it must be "
                              f"positive", parameter=key)
     if key == "feather.controller_assist" and not 0 <= value < 1:

@@ -18,7 +18,8 @@ import numpy as np
 
 from ..bondgraph import BondGraph, CompiledModel, compile_model, derive, linearize, simulate
 from ..bondgraph.equations import EquationSystem
-from ..bondgraph.errors import ParameterError
+from ..bondgraph.errors import ParameterError, SimulationError
+from ..bondgraph.inputs import SignalInput
 from ..bondgraph.linearize import LinearModel
 from ..bondgraph.simulate import SimulationResult
 from .body import body
@@ -28,30 +29,107 @@ from .params import VehicleParameters
 from .wing import wing
 
 SIDES = (("l", 1), ("r", -1))
+GRAVITY = ("world", "balanced")
+BODY_PORTS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 
-def build_vehicle(params: VehicleParameters | None = None, feathers_per_wing: int = 8) -> BondGraph:
-    """The whole vehicle as one bond graph (``feathers_per_wing = 0``: without GMS)."""
+def build_vehicle(params: VehicleParameters | None = None, feathers_per_wing: int = 8,
+                  *, damping_at: str = "gear_output",
+                  feather_variant: str = "graph") -> BondGraph:
+    """The whole vehicle as one bond graph (``feathers_per_wing = 0``: without feathers).
+
+    Every part is a body attached to the torso (see :mod:`featherbond.uav.multibody`):
+    the wings' centre-of-mass and rotational kinematics, the rods, cranks and rotors all
+    enter the translational and rotational equations, so a free vehicle keeps its
+    momentum. Outputs at the vehicle level: the whole vehicle's centre of mass
+    (``cm_x cm_y cm_z`` in the world, ``cm_vx cm_vy cm_vz`` its world velocity), the
+    total angular momentum about it in world axes (``H_x H_y H_z``), the potential energy
+    ``E_pot`` and the world positions of the aerodynamic centres (``wing_*.ac_xn``, ...)
+    and of the feather stations (``wing_*.f*_xn``, ``..._yn``), where gust fields are
+    sampled.
+    """
     if feathers_per_wing < 0 or int(feathers_per_wing) != feathers_per_wing:
         raise ParameterError(f"feathers_per_wing = {feathers_per_wing!r} must be a whole "
                              f"number >= 0", parameter="feathers_per_wing")
     p = params or VehicleParameters.load()
     g = BondGraph("fuav", doc=__doc__ or "")
     g.add(body(p), name="body")
-    mdef, kdef = motor(p), mechanism(p)
-    for s, _ in SIDES:
-        g.add(mdef, name=f"motor_{s}")
-    for s, _ in SIDES:
-        g.add(kdef, name=f"mech_{s}")
+    mdef, kdef = motor(p, damping_at), mechanism(p)
+    wdefs = {sign: wing(p, sign, feathers_per_wing, feather_variant) for _, sign in SIDES}
+    env = {"g_n": "body.g_n", "zb_x": "body.zb_x", "zb_y": "body.zb_y", "zb_z": "body.zb_z"}
+    pose = {"xn0": "body.xn", "yn0": "body.yn",
+            **{f"R{i}{j}": f"body.R{i}{j}" for i in (1, 2) for j in (1, 2, 3)}}
     for s, sign in SIDES:
-        g.add(wing(p, sign, feathers_per_wing), name=f"wing_{s}",
-              params={"theta": f"mech_{s}.theta"})
+        g.add(mdef, name=f"motor_{s}", params={"side": float(sign)})
+        g.add(kdef, name=f"mech_{s}", params={"side": float(sign), **env})
+        g.add(wdefs[sign], name=f"wing_{s}", params={"theta": f"mech_{s}.theta", **env, **pose})
     for s, _ in SIDES:
         g.connect(f"motor_{s}.out", f"mech_{s}.in", name=f"drive_{s}")
         g.connect(f"mech_{s}.wing", f"wing_{s}.hinge", name=f"hinge_{s}")
-        g.connect(f"wing_{s}.heave", "body.heave", name=f"heave_{s}")
-        g.connect(f"wing_{s}.roll", "body.roll", name=f"roll_{s}")
+        for port in BODY_PORTS:
+            g.connect(f"wing_{s}.{port}", f"body.{port}", name=f"{port}_w{s}")
+            g.connect(f"mech_{s}.{port}", f"body.{port}", name=f"{port}_k{s}")
+        for port in ("roll", "pitch", "yaw"):
+            g.connect(f"motor_{s}.{port}", f"body.{port}", name=f"{port}_m{s}")
+    _world_outputs(g, feathers_per_wing)
     return g
+
+
+def _world(vec: tuple[str, str, str], row: int) -> str:
+    """World component ``row`` (1..3) of a body-axes vector (expressions)."""
+    return " + ".join(f"body.R{row}{k + 1}*({c})" for k, c in enumerate(vec))
+
+
+def _world_outputs(g: BondGraph, n: int) -> None:
+    """Centre of mass, its velocity, angular momentum, potential energy, sample points."""
+    # (mass, position r in body axes, velocity of the part's centre of mass in body axes)
+    parts: list[tuple[str, tuple[str, ...], tuple[str, ...]]] = [
+        ("body.m", ("0", "0", "0"), ("body.vx.f", "body.vy.f", "body.vz.f"))]
+    for s, _ in SIDES:
+        for who, m, rr in ((f"wing_{s}", f"wing_{s}.m_w",
+                            ("0", f"wing_{s}.side*(wing_{s}.y_r + wing_{s}.d*cos(wing_{s}.theta))",
+                             f"wing_{s}.d*sin(wing_{s}.theta)")),
+                           (f"mech_{s}", f"mech_{s}.mr",
+                            ("0", f"mech_{s}.side*(mech_{s}.y_m + mech_{s}.yg)",
+                             f"mech_{s}.z_m + mech_{s}.xg"))):
+            pre = f"{who}.cg" if who.startswith("wing") else f"{who}.rod"
+            parts.append((m, rr, tuple(f"{pre}_v{c}.f" for c in "xyz")))
+    mass = " + ".join(m for m, _, _ in parts)
+    g.signal("M_total", mass)
+    rc = tuple("(" + " + ".join(f"({m})*({r[k]})" for m, r, _ in parts) + ")/M_total"
+               for k in range(3))
+    vc = tuple("(" + " + ".join(f"({m})*({v[k]})" for m, _, v in parts) + ")/M_total"
+               for k in range(3))
+    pos = ("body.xn", "body.yn", "body.zn")
+    for k, c in enumerate("xyz"):
+        g.output(f"cm_{c}", f"{pos[k]} + {_world(rc, k + 1)}")
+        g.output(f"cm_v{c}", _world(vc, k + 1))
+    # angular momentum about the vehicle's centre of mass, body axes, then world
+    h = []
+    for k in range(3):
+        i, j = (k + 1) % 3, (k + 2) % 3
+        terms = [f"(body.J{'xyz'[k]})*body.w{'xyz'[k]}.f"]
+        for m, r, v in parts:  # m (r - r_c) x (v - v_c)
+            terms.append(f"({m})*((({r[i]}) - ({rc[i]}))*(({v[j]}) - ({vc[j]}))"
+                         f" - (({r[j]}) - ({rc[j]}))*(({v[i]}) - ({vc[i]})))")
+        h.append(terms)
+    for s, _ in SIDES:
+        w = f"wing_{s}"
+        # the wing's own spin: H_own = R_x(side theta) diag(J) w_own
+        cth, sth = f"cos({w}.theta)", f"{w}.side*sin({w}.theta)"
+        hx, hy, hz = (f"{w}.rot_J{c}.f*({j})" for c, j in
+                      (("x", f"{w}.J_w"), ("y", f"{w}.J_span"), ("z", f"{w}.J_w + {w}.J_span")))
+        h[0].append(hx)
+        h[1].append(f"{cth}*{hy} - {sth}*{hz}")
+        h[2].append(f"{sth}*{hy} + {cth}*{hz}")
+        for spin, j in ((f"motor_{s}.rotor_J", f"motor_{s}.Jr"),
+                        (f"mech_{s}.crank_body_J", f"mech_{s}.Jc"),
+                        (f"mech_{s}.rod_rot_J", f"mech_{s}.Jrod")):
+            h[0].append(f"({j})*{spin}.f")
+    hb = tuple(" + ".join(t) for t in h)
+    for k, c in enumerate("xyz"):
+        g.output(f"H_{c}", _world(hb, k + 1))
+    g.output("E_pot", "body.g_n*M_total*cm_z")
 
 
 @dataclass
@@ -65,21 +143,54 @@ class Vehicle:
     model: CompiledModel
     timings: dict[str, float] = field(default_factory=dict)
 
+    gravity: str = "world"
+    damping_at: str = "gear_output"
+    feather_variant: str = "graph"
+    _steady: Any = field(default=None, repr=False)
+
     @classmethod
     def build(cls, params: VehicleParameters | None = None, feathers_per_wing: int = 8,
-              overrides: Mapping[str, float] | None = None) -> Vehicle:
+              overrides: Mapping[str, float] | None = None, *, gravity: str = "world",
+              damping_at: str = "gear_output", feather_variant: str = "graph") -> Vehicle:
+        """Derive and compile the vehicle.
+
+        Parameters
+        ----------
+        params : VehicleParameters, optional
+            The vehicle file (default: the packaged SmartBird-like one).
+        feathers_per_wing : int
+        overrides : mapping, optional
+            ``section.name -> value`` replacing vehicle-file values.
+        gravity : {"world", "balanced"}
+            ``"world"``: gravity acts on every mass along world down. ``"balanced"``: the
+            paper's assumption that the mean lift balances the weight (applied at the
+            centre of mass, the two cancel: the model carries no gravity term).
+        damping_at : {"gear_output", "intermediate", "rotor"}
+            Where Table 2's motor damping acts (see :func:`~featherbond.uav.motor.motor`).
+        feather_variant : {"graph", "printed"}
+            ``"graph"``: the feather derived from its bond graph (default). ``"printed"``:
+            the paper's equations (11)-(18) as printed, not power-consistent (see
+            :func:`~featherbond.uav.feather.feather_printed`).
+        """
+        if gravity not in GRAVITY:
+            raise ParameterError(f"gravity = {gravity!r}: choose one of {', '.join(GRAVITY)}",
+                                 parameter="gravity")
         p = params or VehicleParameters.load()
         if overrides:
             p = p.override(overrides)
+        if gravity == "balanced":
+            p = p.override({"flight.gravity": 0.0})
         t0 = time.perf_counter()
-        g = build_vehicle(p, feathers_per_wing)
+        g = build_vehicle(p, feathers_per_wing, damping_at=damping_at,
+                          feather_variant=feather_variant)
         t1 = time.perf_counter()
         s = derive(g)
         t2 = time.perf_counter()
         m = compile_model(s)
         t3 = time.perf_counter()
         return cls(p, feathers_per_wing, g, s, m,
-                   {"build": t1 - t0, "derive": t2 - t1, "compile": t3 - t2})
+                   {"build": t1 - t0, "derive": t2 - t1, "compile": t3 - t2}, gravity=gravity,
+                   damping_at=damping_at, feather_variant=feather_variant)
 
     # -- names --------------------------------------------------------------------------
     def feather_names(self, side: str = "r") -> list[str]:
@@ -121,7 +232,76 @@ class Vehicle:
                 tol[i] = base * 1e-6
         return tol
 
+    # -- steady flapping ----------------------------------------------------------------
+    def mirror_state(self, x: np.ndarray) -> np.ndarray:
+        """The mirror-symmetric state nearest ``x``: the right side copies the left (its
+        rotor spins the other way), sway, roll, yaw and lateral position are zero."""
+        names = self.system.states
+        idx = {n: i for i, n in enumerate(names)}
+        out = np.array(x, dtype=float, copy=True)
+        for n, i in idx.items():
+            if "_r." in n:
+                mirror = n.replace("_r.", "_l.")
+                out[i] = (-1.0 if ".rotor_J" in n else 1.0) * out[idx[mirror]]
+        for n in ("p_body.My", "p_body.Ix", "p_body.Iz", "x_body.phi", "x_body.psi",
+                  "x_body.yn"):
+            out[idx[n]] = 0.0
+        return out
+
+    def steady_flapping(self, t_warm: float = 24.0, segment: float = 2.0,
+                        rtol: float = 1e-7, model: CompiledModel | None = None) -> np.ndarray:
+        """The state of steady, symmetric flapping in still air, from rest.
+
+        The free vehicle's symmetric flapping is unstable to a left-right phase drift (the
+        two motors are independent and the body rolls between them; see docs/uav/vehicle.md),
+        so the warm-up restores the mirror symmetry after every ``segment`` seconds: what
+        remains is the symmetric orbit the paper's scenarios start from. Cached per vehicle.
+        """
+        model = model or self.model
+        key = (t_warm, segment, rtol, tuple(model.param_values))
+        cache = self._steady if self._steady is not None else {}
+        if key in cache:
+            return cache[key].copy()
+        x, t = self.system.x0.copy(), 0.0
+        while t < t_warm - 1e-9:
+            r = simulate(model, (t, t + segment), x0=x, n_out=2, rtol=rtol,
+                         atol=self.atol(1e-9))
+            if not r.success:
+                raise SimulationError(f"steady flapping warm-up failed: {r.message}")
+            x, t = self.mirror_state(r.y[:, -1]), t + segment
+        # start the scenarios at the same place: the world position and yaw back to zero
+        for n in ("x_body.xn", "x_body.zn"):
+            x[self.system.states.index(n)] = 0.0
+        cache[key] = x
+        self._steady = cache
+        return x.copy()
+
     # -- scenarios ----------------------------------------------------------------------
+    def field_inputs(self, field: Any, *, wings: Sequence[str] = ("l", "r"),
+                     feathers: bool = True) -> dict[str, SignalInput]:
+        """Inputs that sample a world-frame gust field (a
+        :class:`~featherbond.gusts.GustField`) at each aerodynamic centre and each feather
+        station, where they are in the world at every instant."""
+        if not callable(getattr(field, "casadi", None)):
+            raise ParameterError(f"field must be a gust field (with casadi(x, y, t)), got "
+                                 f"{type(field).__name__}", parameter="field")
+        out: dict[str, SignalInput] = {}
+        for s in wings:
+            if s not in ("l", "r"):
+                raise ParameterError(f"wing {s!r}: choose 'l' or 'r'", parameter="wings")
+            w = f"wing_{s}"
+            tags = [("gust", "ac")]
+            if feathers:
+                tags += [(f"f{i}.gust", f"f{i}") for i in range(1, self.feathers_per_wing + 1)]
+            for inp, tag in tags:
+                xs, ys = f"{w}.{tag}_xn", f"{w}.{tag}_yn"
+                y_nom = float(self.model.output(self.system.x0)[self.system.outputs.index(ys)])
+                out[f"{w}.{inp}"] = SignalInput(
+                    lambda sym, xs=xs, ys=ys: field.casadi(sym[xs], sym[ys], sym["t"]),
+                    reads=(xs, ys), breakpoints=field.time_breakpoints(0.0, y_nom),
+                    max_step=field.max_step(), description=f"{field!r} at {w}.{tag}")
+        return out
+
     def gust_inputs(self, gust: Any, side: str = "r", feathers: Sequence[int] | str = "all",
                     wing_load: bool = True) -> dict[str, Any]:
         """Inputs applying ``gust`` (a number, expression of t or callable) to one wing's
