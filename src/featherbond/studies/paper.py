@@ -5,17 +5,31 @@ every scenario of the paper's Figs. 12-17 on the vehicle of :mod:`featherbond.ua
 linearizations, and (optionally) the one-at-a-time sensitivity of the headline numbers to
 each assumed value. No plotting here: :mod:`featherbond.report` draws and writes.
 
+Every scenario starts from the same steady, symmetric flapping (:meth:`Vehicle.steady_flapping`)
+of the same vehicle (8 feathers per wing); "without GMS" is that vehicle with its vents
+held shut (``gms = 0``), so the two differ only in the mitigation. A gust is a world-frame
+field (:class:`~featherbond.gusts.GustField`) sampled where each wing and feather is.
+Displacements and roll are **deviations from the same configuration's undisturbed flight**
+(``free_gms``, ``free_no_gms``), and a peak is a peak only where the curve turns.
+
 Scenarios
 ---------
-``free``         gust-free flight with the GMS (Fig. 13, flapping frequency, wing rate)
-``gust_gms``     the gust on the right wing, with the GMS (Figs. 13-16)
-``gust_no_gms``  the same gust, without the GMS (0 feathers; Figs. 14-16)
-``fig12``        gusts 35, 25, 15 m/s on feathers 1, 2, 3 of the right wing only (Fig. 12)
+``free_gms``      undisturbed flight with the GMS (Fig. 13, flapping frequency, wing rate)
+``free_no_gms``   undisturbed flight, vents shut (the reference of the no-GMS runs)
+``gust_gms``      the gust on the right side of the vehicle, with the GMS (Figs. 13-16)
+``gust_no_gms``   the same gust, vents shut (Figs. 14-16)
+``fig12``         gusts 35, 25, 15 m/s at feathers 1, 2, 3 of the right wing only (Fig. 12)
+``heave_gms``     the gust over the whole span (pure heave), with the GMS
+``heave_no_gms``  the same, vents shut
+
+The gust's length is not in the paper: it is the ONE calibrated quantity, found so that
+the peak z deviation without GMS equals the paper's 16.5 m (Fig. 14); every other number
+is a prediction.
 
 Examples
 --------
 >>> from featherbond.studies.paper import PaperSetup, run_paper   # doctest: +SKIP
->>> res = run_paper(PaperSetup.quick(), sensitivity=False)
+>>> res = run_paper(PaperSetup.quick(), sensitivity_study=False)
 >>> res.headline["mitigation_pct"]
 """
 
@@ -29,16 +43,17 @@ import re
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from ..bondgraph import linearize, simulate
 from ..bondgraph.errors import BondGraphError, ParameterError
 from ..bondgraph.linearize import LinearModel
 from ..bondgraph.simulate import SimulationResult
-from ..gusts import OneMinusCosineGust
+from ..gusts import GustField, OneMinusCosineGust
 from ..uav import Vehicle, VehicleParameters
 
 # ------------------------------------------------------------------------------------------
@@ -67,29 +82,36 @@ PAPER: dict[str, Any] = {
 SENSITIVITY_KEYS: tuple[str, ...] = (
     "paper.gust_length_m", "paper.duration", "flight.speed", "wing.normal_force_coefficient",
     "feather.area_fraction", "feather.controller_assist", "feather.full_open_deflection",
-    "feather.coil_force_constant", "feather.amplifier_resistance", "motor.inductance",
+    "feather.coil_force_constant", "feather.amplifier_current_limit", "motor.inductance",
     "motor.rotor_inertia", "body.root_offset",
 )
-QUICK_SENSITIVITY_KEYS: tuple[str, ...] = ("paper.gust_length_m", "feather.area_fraction")
+QUICK_SENSITIVITY_KEYS: tuple[str, ...] = ("paper.gust_length_m",)
 
 #: The headline numbers the sensitivity study reports, with their labels.
 METRICS: dict[str, str] = {
-    "z_no_gms_m": "peak |z| without GMS (m)",
-    "z_gms_m": "peak |z| with GMS (m)",
+    "z_no_gms_m": "peak z deviation without GMS (m)",
+    "z_gms_m": "peak z deviation with GMS (m)",
     "mitigation_pct": "mitigation (%)",
-    "roll_no_gms_rad": "peak |roll| without GMS (rad)",
-    "roll_gms_rad": "peak |roll| with GMS (rad)",
+    "roll_no_gms_rad": "peak |roll| deviation without GMS (rad)",
+    "roll_gms_rad": "peak |roll| deviation with GMS (rad)",
     "current_ratio_13": "coil current peak ratio I1/I3",
 }
 
 SCENARIOS: dict[str, str] = {
-    "free": "gust-free flight with the GMS",
-    "gust_gms": "gust on the right wing, with the GMS",
-    "gust_no_gms": "gust on the right wing, without the GMS (no feathers)",
-    "fig12": "gusts on feathers 1-3 of the right wing only (Fig. 12)",
-    "heave_gms": "the same gust on both wings (pure heave, no roll), with the GMS",
-    "heave_no_gms": "the same gust on both wings (pure heave, no roll), without the GMS",
+    "free_gms": "undisturbed steady flapping with the GMS",
+    "free_no_gms": "undisturbed steady flapping, vents shut",
+    "gust_gms": "gust on the right side (the right wing), with the GMS",
+    "gust_no_gms": "gust on the right side (the right wing), vents shut (without GMS)",
+    "fig12": "gusts at feathers 1-3 of the right wing only (Fig. 12)",
+    "heave_gms": "the gust over the whole span (pure heave), with the GMS",
+    "heave_no_gms": "the gust over the whole span (pure heave), vents shut",
 }
+#: each scenario's undisturbed reference (deviations are measured from it)
+REFERENCE: dict[str, str] = {"gust_gms": "free_gms", "gust_no_gms": "free_no_gms",
+                             "fig12": "free_gms", "heave_gms": "free_gms",
+                             "heave_no_gms": "free_no_gms"}
+#: the calibration: ONE quantity against ONE paper number
+CALIBRATION = {"name": "paper.gust_length_m", "unit": "m", "target_key": "z_no_gms_m"}
 
 STATUS_TEXT = {0: "ok", -1: "solver failure", 1: "diverged"}
 
@@ -99,29 +121,41 @@ STATUS_TEXT = {0: "ok", -1: "solver failure", 1: "diverged"}
 SETUP_REASONS: dict[str, str] = {
     "gust_amplitude": "The paper's gust speed (Table 2 and Section 4: the 25 m/s gust of "
                       "Figs. 14-16).",
-    "gust_length_m": "Not stated in the paper. 1 m is about 3.6 chords (0.28 m): a short, "
-                     "sharp discrete gust; flown through at the flight speed the full pulse "
-                     "lasts 2 x length / speed.",
-    "gust_t_start": "Not stated. The gust arrives after 0.5 s so that the start-up transient "
-                    "of the motors and feathers and the gust response are told apart.",
+    "gust_length_m": "Not stated in the paper: the ONE calibrated quantity. None (the "
+                     "default) finds it so that the peak z deviation without GMS equals the "
+                     "paper's 16.5 m (Fig. 14); a number fixes it instead (no calibration).",
+    "calibration_target": "The paper's z displacement without GMS (Fig. 14), m.",
+    "calibration_bracket": "The range of gust lengths searched, m.",
+    "gust_t_start": "Not stated. The gust front reaches the vehicle 0.5 s after the start of "
+                    "the run, which starts in steady flapping.",
     "gust_hold": "The paper gives no time profile. The MIL-F-8785C 1-cosine is the standard "
                  "discrete gust; the full pulse (back to zero, hold = False) is used so the "
                  "gust is an event that ends, not a new steady wind.",
-    "gust_side": "The gust acts on the right wing: its 0-junction input and every right-wing "
-                 "feather's gust input. Fig. 17 names 'the gust speed on the right wing', and "
-                 "a symmetric gust could not produce the roll of Fig. 15.",
-    "airspeed": "The speed at which the vehicle flies through the frozen gust profile; "
-                "None takes the vehicle file's flight.speed (itself an assumption: 5 m/s).",
-    "duration": "Not stated. 3 s covers the gust and the response after it. The vehicle has "
-                "no restoring force in z, so the peak |z| grows with the duration: see the "
-                "sensitivity table.",
+    "gust_side": "The gust field covers the right side of the vehicle (world y < 0, a "
+                 "spanwise edge 1 cm wide at the vehicle's plane of symmetry): Fig. 17 names "
+                 "'the gust speed on the right wing', and a symmetric gust could not produce "
+                 "the roll of Fig. 15.",
+    "airspeed": "The speed at which the frozen gust profile is laid out in space (the "
+                "vehicle's flight speed); None takes the vehicle file's flight.speed "
+                "(itself an assumption: 5 m/s).",
+    "duration": "Not stated. 8 s covers the gust and the response after it, long enough for "
+                "the z deviation to turn or settle (a peak is a peak only where the curve "
+                "turns or has stopped changing, never where the run ends).",
     "feathers_per_wing": "Section 3.6: 8 EM covert feathers per wing (16 in all).",
+    "gravity": "'balanced' is the paper's: the mean lift balances the weight (the paper "
+               "models no lift), so the model carries no net gravity; 'world' makes the "
+               "vehicle fall, as it has no lift model in this reproduction.",
+    "damping_at": "Where Table 2's motor damping acts: on the gear's output shaft, the "
+                  "reading that gives a top wing rate near the paper's 12 rad/s (see the "
+                  "wing-rate readings in the report).",
+    "warm_up_s": "The scenarios start in steady symmetric flapping: the vehicle is run from "
+                 "rest for this long, its mirror symmetry restored every 2 s.",
     "fig12_amplitudes": "Section 4: gusts of 35, 25 and 15 m/s (same 1-cosine shape).",
     "fig12_feathers": "Section 4: feathers 1, 2 and 3 of the right wing; only their gust "
                       "inputs are driven (no load on the wing itself).",
-    "n_out": "Output grid (3 s / 600 = 5 ms at the defaults). Peaks are read on this grid; "
-             "the solver's own steps are finer.",
-    "method": "CVODES BDF: the model is stiff (PZT time constant about 1e-7 s).",
+    "n_out": "Output grid (8 s / 1600 = 5 ms at the defaults). Peaks are read on this grid; "
+             "the solver's own steps are finer and never step over the gust.",
+    "method": "CVODES BDF: the model is stiff (PZT time constant about 1e-6 s).",
     "rtol": "Relative tolerance of the solver.",
     "atol": "Absolute tolerance; the PZT charges (about 1e-11 C) get 1e-6 of it "
             "(Vehicle.atol).",
@@ -129,13 +163,17 @@ SETUP_REASONS: dict[str, str] = {
     "max_abs": "A state beyond this magnitude ends the run as diverged.",
     "scenario_options": "Per-scenario solver options (max_steps, max_abs, rtol, atol); empty "
                         "for the reproduction, used to force failures in tests.",
-    "linearize_at": "The paper does not say where Fig. 17 is linearized: at the initial state "
-                    "with the nominal inputs (7.2 V on both motors, no gust).",
+    "linearize_at": "The paper does not say where Fig. 17 is linearized; 20-SIM linearizes at "
+                    "the current simulation state: here the steady flapping state the "
+                    "scenarios start from, nominal inputs (7.2 V, no gust).",
     "vehicle_file": "None: the packaged smartbird.toml.",
     "overrides": "Vehicle-file values changed for this run (--set).",
-    "sensitivity_keys": "The assumed values whose effect on the headline numbers is measured.",
+    "sensitivity_keys": "The assumed values whose effect on the headline numbers is measured "
+                        "(the gust length held at its calibrated value).",
     "sensitivity_steps": "Each assumed value moved by -50 % and +50 %, one at a time.",
 }
+
+GRAVITY_MODES = ("balanced", "world")
 
 
 @dataclass
@@ -147,23 +185,28 @@ class PaperSetup:
     """
 
     gust_amplitude: float = 25.0
-    gust_length_m: float = 1.0
+    gust_length_m: float | None = None
+    calibration_target: float = 16.5
+    calibration_bracket: tuple[float, float] = (0.05, 10.0)
     gust_t_start: float = 0.5
     gust_hold: bool = False
     gust_side: str = "r"
     airspeed: float | None = None
-    duration: float = 3.0
+    duration: float = 8.0
     feathers_per_wing: int = 8
+    gravity: str = "balanced"
+    damping_at: str = "gear_output"
+    warm_up_s: float = 24.0
     fig12_amplitudes: tuple[float, ...] = (35.0, 25.0, 15.0)
     fig12_feathers: tuple[int, ...] = (1, 2, 3)
-    n_out: int = 601
+    n_out: int = 1601
     method: str = "bdf"
     rtol: float = 1e-6
     atol: float = 1e-9
     max_steps: int = 100000
     max_abs: float = 1e12
     scenario_options: dict[str, dict[str, float]] = field(default_factory=dict)
-    linearize_at: str = "initial state, nominal inputs"
+    linearize_at: str = "steady flapping state, nominal inputs"
     vehicle_file: str | None = None
     overrides: dict[str, float] = field(default_factory=dict)
     sensitivity_keys: tuple[str, ...] = SENSITIVITY_KEYS
@@ -171,9 +214,10 @@ class PaperSetup:
 
     @classmethod
     def quick(cls, **kw: Any) -> PaperSetup:
-        """A short configuration for tests: 1.5 s, a coarser grid, two sensitivity keys."""
-        base: dict[str, Any] = {"duration": 1.5, "n_out": 301,
-                                "sensitivity_keys": QUICK_SENSITIVITY_KEYS}
+        """A short configuration for tests: 2.5 s, a coarser grid, a short warm-up, a fixed
+        gust length (no calibration) and one sensitivity key."""
+        base: dict[str, Any] = {"duration": 2.5, "n_out": 251, "warm_up_s": 8.0,
+                                "gust_length_m": 0.3, "sensitivity_keys": QUICK_SENSITIVITY_KEYS}
         base.update(kw)
         return cls(**base)
 
@@ -184,16 +228,26 @@ class PaperSetup:
             return ParameterError(f"paper.{name} = {getattr(self, name)!r}: {why}",
                                   parameter=f"paper.{name}")
 
-        for name in ("gust_length_m", "duration", "rtol", "atol", "max_abs"):
+        for name in ("duration", "rtol", "atol", "max_abs", "warm_up_s", "calibration_target"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise bad(name, "must be a finite number > 0")
+        if self.gust_length_m is not None and not (
+                math.isfinite(self.gust_length_m) and self.gust_length_m > 0):
+            raise bad("gust_length_m", "must be > 0 (or None to calibrate it)")
+        lo, hi = (float(x) for x in self.calibration_bracket)
+        if not (0 < lo < hi and math.isfinite(hi)):
+            raise bad("calibration_bracket", "must be two lengths 0 < low < high (m)")
         if self.airspeed is not None and not (math.isfinite(self.airspeed) and self.airspeed > 0):
             raise bad("airspeed", "must be > 0 (or None for the vehicle's flight.speed)")
         if not 0 <= self.gust_t_start < self.duration:
             raise bad("gust_t_start", f"must be in [0, duration = {self.duration:g})")
         if self.gust_side not in ("l", "r"):
             raise bad("gust_side", "must be 'l' or 'r'")
+        if self.gravity not in GRAVITY_MODES:
+            raise bad("gravity", f"must be one of {', '.join(GRAVITY_MODES)}")
+        if self.damping_at not in ("rotor", "intermediate", "gear_output"):
+            raise bad("damping_at", "must be rotor, intermediate or gear_output")
         if self.n_out < 3:
             raise bad("n_out", "must be at least 3")
         if self.max_steps < 1:
@@ -235,12 +289,26 @@ class PaperSetup:
         p = VehicleParameters.load(self.vehicle_file)
         return p.override(self.overrides) if self.overrides else p
 
-    def gust(self, params: VehicleParameters, amplitude: float | None = None) -> OneMinusCosineGust:
-        """The 1-cosine gust of this setup (``amplitude`` m/s, default the setup's)."""
+    def gust(self, params: VehicleParameters, amplitude: float | None = None,
+             length_m: float | None = None) -> OneMinusCosineGust:
+        """The 1-cosine gust profile of this setup (``amplitude`` m/s, default the setup's)."""
+        length = self.gust_length_m if length_m is None else length_m
+        if length is None:
+            raise ParameterError("paper.gust_length_m is not set: calibrate it first "
+                                 "(run_paper does)", parameter="paper.gust_length_m")
         return OneMinusCosineGust(self.gust_amplitude if amplitude is None else amplitude,
-                                  length_m=self.gust_length_m,
-                                  airspeed=self.gust_airspeed(params),
+                                  length_m=length, airspeed=self.gust_airspeed(params),
                                   t_start=self.gust_t_start, hold=self.gust_hold)
+
+    def field(self, params: VehicleParameters, amplitude: float | None = None,
+              length_m: float | None = None, span: str = "side") -> GustField:
+        """The gust as a world-frame field: over the gust side (``span="side"``) or the whole
+        span (``"all"``)."""
+        g = self.gust(params, amplitude, length_m)
+        bounds: dict[str, float] = {}
+        if span == "side":
+            bounds = {"y_max": 0.0} if self.gust_side == "r" else {"y_min": 0.0}
+        return GustField(g, speed=self.gust_airspeed(params), **bounds)
 
     def gust_airspeed(self, params: VehicleParameters) -> float:
         return float(params["flight.speed"] if self.airspeed is None else self.airspeed)
@@ -330,28 +398,48 @@ def _failure_detail(message: str, c_text: str) -> str:
 
 class VehicleCache:
     """Built vehicles by structure and parameter values (a vehicle is reused, never
-    rebuilt, for runs that differ only in the setup: gust, duration, tolerances)."""
+    rebuilt, for runs that differ only in the setup: gust, duration, tolerances), and
+    their steady flapping states."""
 
     def __init__(self) -> None:
         self._v: dict[tuple[Any, ...], Vehicle] = {}
         self.build_s = 0.0
+        self.warm_s = 0.0
         self.n_built = 0
 
-    def get(self, params: VehicleParameters, feathers_per_wing: int) -> Vehicle:
+    def get(self, params: VehicleParameters, feathers_per_wing: int, *,
+            gravity: str = "balanced", damping_at: str = "gear_output",
+            feather_variant: str = "graph") -> Vehicle:
         # a vehicle without feathers does not depend on the feather.* values
-        key = (feathers_per_wing, tuple((p.key, p.value) for p in params
-                                        if feathers_per_wing or p.section != "feather"))
+        key = (feathers_per_wing, gravity, damping_at, feather_variant,
+               tuple((p.key, p.value) for p in params
+                     if feathers_per_wing or p.section != "feather"))
         if key not in self._v:
             t0 = time.perf_counter()
-            self._v[key] = Vehicle.build(params, feathers_per_wing=feathers_per_wing)
+            self._v[key] = Vehicle.build(params, feathers_per_wing=feathers_per_wing,
+                                         gravity=gravity, damping_at=damping_at,
+                                         feather_variant=feather_variant)
             self.build_s += time.perf_counter() - t0
             self.n_built += 1
         return self._v[key]
 
+    def steady(self, v: Vehicle, gms: float, t_warm: float) -> tuple[Any, np.ndarray]:
+        """The model with the vents on (``gms = 1``) or shut (0) and its steady state."""
+        m = v.model.with_params({"wing_l.gms": gms, "wing_r.gms": gms}) \
+            if v.feathers_per_wing else v.model
+        t0 = time.perf_counter()
+        x = v.steady_flapping(t_warm=t_warm, model=m)
+        self.warm_s += time.perf_counter() - t0
+        return m, x
+
 
 @dataclass
 class ScenarioRun:
-    """One simulated scenario, complete or not (``result`` holds the data up to its stop)."""
+    """One simulated scenario, complete or not (``result`` holds the data up to its stop).
+
+    ``reference`` is the undisturbed run of the same configuration: ``series("dev:NAME")``
+    is ``NAME`` minus its value in the reference, at the same times.
+    """
 
     name: str
     description: str
@@ -360,6 +448,7 @@ class ScenarioRun:
     result: SimulationResult
     wall_s: float
     inputs: dict[str, str] = field(default_factory=dict)
+    reference: ScenarioRun | None = field(default=None, repr=False)
 
     @property
     def status(self) -> int:
@@ -390,134 +479,276 @@ class ScenarioRun:
                 f"{self.t_end:g} s ({self.result.t.size} output points kept): {self.message}")
 
     def series(self, name: str) -> tuple[np.ndarray, np.ndarray]:
-        return np.asarray(self.result.t), np.asarray(self.result[name], dtype=float)
+        t = np.asarray(self.result.t)
+        if name.startswith("dev:"):
+            base = name[4:]
+            y = np.asarray(self.result[base], dtype=float)
+            if self.reference is None:
+                return t, y
+            ref = self.reference.result
+            yr = np.interp(t, np.asarray(ref.t), np.asarray(ref[base], dtype=float))
+            return t, y - yr
+        return t, np.asarray(self.result[name], dtype=float)
 
     def peak(self, name: str) -> float:
-        y = np.asarray(self.result[name], dtype=float)
+        _, y = self.series(name)
         y = y[np.isfinite(y)]
         return float(np.max(np.abs(y))) if y.size else float("nan")
 
-    def status_dict(self) -> dict[str, Any]:
-        return {"status": self.status, "status_text": self.status_text,
-                "message": self.message, "t_stop": self.t_stop, "t_end": self.t_end,
-                "n_points": int(self.result.t.size), "complete": self.complete,
-                "feathers_per_wing": self.feathers_per_wing, "wall_s": self.wall_s,
-                "description": self.description}
+    def turning_peak(t: np.ndarray, y: np.ndarray, tol: float = 1e-3,
+                 settle: float = 0.03) -> dict[str, Any]:
+    """The peak of ``|y|``, only where the curve turns or has settled.
+
+    Returns ``{"value", "t", "kind", "turned", "end_value", "end_slope"}``. ``kind`` is
+
+    * ``"turned"``: ``|y|`` falls after its largest value by more than ``tol`` of it: a
+      true peak (``value`` is that largest value);
+    * ``"settled"``: ``|y|`` is largest at the end but has stopped changing: its rate at the
+      end is below ``settle`` of its largest rate (``value`` is the settled value);
+    * ``"rising"``: still changing at the end of the run: no peak (``value`` is ``None``):
+      the largest value is where the run stopped, not a property of the response.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    ok = np.isfinite(y)
+    out: dict[str, Any] = {"value": None, "t": None, "kind": "rising", "turned": False,
+                           "end_value": None, "end_slope": None}
+    if ok.sum() < 3:
+        return out
+    t, y = t[ok], y[ok]
+    a = np.abs(y)
+    k = int(np.argmax(a))
+    out["end_value"] = float(y[-1])
+    rate = np.gradient(a, t)
+    tail = max(2, len(t) // 50)
+    out["end_slope"] = float(np.mean(rate[-tail:]))
+    if k < len(a) - 1 and float(np.min(a[k:])) < (1.0 - tol) * float(a[k]):
+        out.update(value=float(y[k]), t=float(t[k]), kind="turned", turned=True)
+    elif abs(out["end_slope"]) <= settle * float(np.max(np.abs(rate))):
+        out.update(value=float(y[-1]), t=float(t[-1]), kind="settled")
+    return out
+
+
+def _solver_options(name: str, setup: PaperSetup) -> dict[str, Any]:
+    opts: dict[str, Any] = {"method": setup.method, "rtol": setup.rtol,
+                            "max_steps": setup.max_steps, "max_abs": setup.max_abs}
+    atol = setup.atol
+    for k, val in setup.scenario_options.get(name, {}).items():
+        if k not in ("max_steps", "max_abs", "rtol", "atol"):
+            raise ParameterError(f"paper.scenario_options[{name!r}]: unknown option {k!r}; "
+                                 f"known: max_steps, max_abs, rtol, atol",
+                                 parameter="paper.scenario_options")
+        if k == "atol":
+            atol = float(val)
+        else:
+            opts[k] = int(val) if k == "max_steps" else float(val)
+    opts["atol"] = atol
+    return opts
+
+
+def scenario_vehicle(setup: PaperSetup, params: VehicleParameters,
+                     cache: VehicleCache) -> Vehicle:
+    return cache.get(params, setup.feathers_per_wing, gravity=setup.gravity,
+                     damping_at=setup.damping_at)
 
 
 def run_scenario(name: str, setup: PaperSetup, params: VehicleParameters,
-                 cache: VehicleCache | None = None) -> ScenarioRun:
-    """Simulate one of :data:`SCENARIOS` (never raises on numerical failure)."""
+                 cache: VehicleCache | None = None, *,
+                 reference: ScenarioRun | None = None,
+                 length_m: float | None = None) -> ScenarioRun:
+    """Simulate one of :data:`SCENARIOS` from steady flapping (never raises on numerical
+    failure). ``reference`` is the undisturbed run the deviations are measured from."""
     if name not in SCENARIOS:
         raise ParameterError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}",
                              parameter="scenario")
     cache = cache or VehicleCache()
-    n = 0 if name in ("gust_no_gms", "heave_no_gms") else setup.feathers_per_wing
-    v = cache.get(params, n)
+    v = scenario_vehicle(setup, params, cache)
+    gms = 0.0 if name.endswith("no_gms") else 1.0
+    model, x0 = cache.steady(v, gms, setup.warm_up_s)
     side = setup.gust_side
     inputs: dict[str, Any] = {}
     described: dict[str, str] = {}
-    if name in ("gust_gms", "gust_no_gms"):
-        g = setup.gust(params)
-        inputs = v.gust_inputs(g, side=side)
-        described = {k: repr(g) for k in inputs}
-    elif name in ("heave_gms", "heave_no_gms"):
-        g = setup.gust(params)
-        for wing_side in ("l", "r"):
-            inputs.update(v.gust_inputs(g, side=wing_side))
-        described = {k: repr(g) for k in inputs}
+    if name in ("gust_gms", "gust_no_gms", "heave_gms", "heave_no_gms"):
+        f = setup.field(params, length_m=length_m,
+                        span="side" if name.startswith("gust") else "all")
+        inputs = v.field_inputs(f)
+        described = {k: repr(f) for k in inputs}
     elif name == "fig12":
         for i, amp in zip(setup.fig12_feathers, setup.fig12_amplitudes, strict=True):
-            g = setup.gust(params, amp)
-            one = v.gust_inputs(g, side=side, feathers=[i], wing_load=False)
+            f = setup.field(params, amp, length_m=length_m)
+            one = {k: val for k, val in v.field_inputs(f, wings=(side,)).items()
+                   if k == f"wing_{side}.f{i}.gust"}
             inputs.update(one)
-            described.update({k: repr(g) for k in one})
-    opts: dict[str, Any] = {"method": setup.method, "rtol": setup.rtol, "atol": setup.atol,
-                            "max_steps": setup.max_steps, "max_abs": setup.max_abs}
-    for k, val in setup.scenario_options.get(name, {}).items():
-        if k not in opts or k == "method":
-            raise ParameterError(f"paper.scenario_options[{name!r}]: unknown option {k!r}; "
-                                 f"known: max_steps, max_abs, rtol, atol",
-                                 parameter="paper.scenario_options")
-        opts[k] = int(val) if k == "max_steps" else float(val)
+            described.update({k: repr(f) for k in one})
+    opts = _solver_options(name, setup)
+    atol = v.atol(opts.pop("atol"))
     t0 = time.perf_counter()
     with _capture_c_stderr() as c_err:
-        r = v.simulate(setup.duration, inputs=inputs, n_out=setup.n_out, **opts)
+        r = simulate(model, (0.0, setup.duration), x0=x0, inputs=inputs, n_out=setup.n_out,
+                     atol=atol, **opts)
     wall = time.perf_counter() - t0
     if r.status != 0 and c_err:
         r.message = _failure_detail(r.message, c_err[0])
-    return ScenarioRun(name, SCENARIOS[name], n, setup.duration, r, wall, described)
+    return ScenarioRun(name, SCENARIOS[name], setup.feathers_per_wing, setup.duration, r,
+                       wall, described, reference)
 
 
 # ------------------------------------------------------------------------------------------
-def _finite(x: float) -> float | None:
+def calibrate_gust_length(setup: PaperSetup, params: VehicleParameters,
+                          cache: VehicleCache, reference: ScenarioRun) -> dict[str, Any]:
+    """Find the gust length whose peak z deviation without GMS is the paper's 16.5 m.
+
+    The peak deviation grows with the gust's impulse (its length at a fixed amplitude);
+    Brent's method on the length in ``setup.calibration_bracket``. Returns the
+    ``calibrated`` record of headline.json with its status (a target outside the bracket,
+    or a response that never turns, is reported, never hidden).
+    """
+    from scipy.optimize import brentq
+
+    target = setup.calibration_target
+    evals: list[tuple[float, float | None]] = []
+
+    def peak(length: float) -> float:
+        run = run_scenario("gust_no_gms", setup, params, cache, reference=reference,
+                           length_m=length)
+        tp = run.turning_peak("dev:cm_z") if run.complete else {"value": None}
+        val = tp["value"]
+        if val is None:  # not a turning peak: use the largest deviation so far, flagged
+            val = run.peak("dev:cm_z") if run.complete else float("nan")
+        evals.append((length, _finite(val)))
+        return float(val) - target
+
+    lo, hi = (float(x) for x in setup.calibration_bracket)
+    rec: dict[str, Any] = {"name": CALIBRATION["name"], "unit": CALIBRATION["unit"],
+                           "target_key": CALIBRATION["target_key"], "target": target,
+                           "value": None, "status": "", "evaluations": evals}
+    t0 = time.perf_counter()
+    try:
+        f_lo, f_hi = peak(lo), peak(hi)
+        if not (math.isfinite(f_lo) and math.isfinite(f_hi)):
+            rec["status"] = "failed: a bracket run did not finish"
+        elif f_lo * f_hi > 0:
+            rec["status"] = (f"not bracketed: the peak z deviation is {f_lo + target:.4g} m "
+                             f"at {lo:g} m and {f_hi + target:.4g} m at {hi:g} m")
+        else:
+            rec["value"] = float(brentq(peak, lo, hi, xtol=1e-4, rtol=1e-4, maxiter=40))
+            rec["status"] = "ok"
+    except (BondGraphError, ValueError) as exc:
+        rec["status"] = f"failed: {type(exc).__name__}: {exc}"
+    rec["wall_s"] = time.perf_counter() - t0
+    return rec
+
+
+def force_free_check(setup: PaperSetup, params: VehicleParameters, cache: VehicleCache,
+                     t_end: float | None = None) -> dict[str, Any]:
+    """Newton's first law on the paper's vehicle: no air (every flat-plate coefficient
+    1e-30 of its value), no gravity, motors flapping, started from steady flapping with an
+    extra 2 m/s heave and 5 rad/s roll. Returns the relative drift of the centre of mass's
+    world velocity and of the angular momentum about it over the run."""
+    v = scenario_vehicle(setup, params, cache)
+    m0, x0 = cache.steady(v, 1.0, setup.warm_up_s)
+    kill = {k: m0.param(k) * 1e-30 for k in m0.params if k.endswith((".k_w", ".k_f"))}
+    kill["body.g_n"] = 0.0
+    m = m0.with_params(kill)
+    x = np.array(x0, copy=True)
+    st = v.system.states
+    x[st.index("p_body.Mz")] += (m.param("body.m_torso") + 2 * m.param("body.m_motor")) * 2.0
+    x[st.index("p_body.Ix")] += m.param("body.Jx") * 5.0
+    t_end = setup.duration if t_end is None else t_end
+    r = simulate(m, (0.0, t_end), x0=x, n_out=401, rtol=1e-10, atol=v.atol(1e-12))
+    out: dict[str, Any] = {"t_end_s": t_end, "status": r.status, "message": r.message}
+    if r.t.size > 1:
+        vel = np.array([r["cm_vx"], r["cm_vy"], r["cm_vz"]])
+        h = np.array([r["H_x"], r["H_y"], r["H_z"]])
+        out["momentum_drift_rel"] = _finite(float(np.max(np.linalg.norm(
+            vel - vel[:, :1], axis=0)) / np.linalg.norm(vel[:, 0])))
+        out["angular_momentum_drift_rel"] = _finite(float(np.max(np.linalg.norm(
+            h - h[:, :1], axis=0)) / np.linalg.norm(h[:, 0])))
+        out["speed_start_m_s"] = _finite(float(np.linalg.norm(vel[:, 0])))
+    return out
+
+
+def wing_rate_readings(setup: PaperSetup, params: VehicleParameters,
+                       cache: VehicleCache) -> dict[str, dict[str, float | None]]:
+    """The top wing angular velocity and flapping frequency in steady flapping for each
+    reading of where Table 2's damping acts (the paper: about 12 rad/s)."""
+    out: dict[str, dict[str, float | None]] = {}
+    for at in ("rotor", "intermediate", "gear_output"):
+        v = cache.get(params, 0, gravity=setup.gravity, damping_at=at)
+        m, x0 = cache.steady(v, 1.0, setup.warm_up_s)
+        r = simulate(m, (0.0, 2.0), x0=x0, n_out=801, rtol=1e-7, atol=v.atol(1e-9))
+        om = np.asarray(r[f"wing_{setup.gust_side}.omega"])
+        cs = np.asarray(r[f"mech_{setup.gust_side}.crank_speed"])
+        out[at] = {"wing_omega_max_rad_s": _finite(float(np.max(np.abs(om)))),
+                   "flapping_frequency_hz": _finite(abs(float(np.mean(cs))) / (2 * math.pi)),
+                   "status": r.status}
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+def _finite(x: float | None) -> float | None:
     return float(x) if x is not None and math.isfinite(float(x)) else None
 
 
-def _sway(run: ScenarioRun) -> float | None:
-    """Body-axis sway velocity at the end of a run (``p_body.My / body.mass``)."""
-    res = run.result
-    if "p_body.My" not in res.state_names or res.model is None:
-        return None
-    try:
-        m = res.model.param("body.m")
-    except BondGraphError:
-        return None
-    return _finite(float(res["p_body.My"][-1]) / m)
+def _deviation(run: ScenarioRun, name: str) -> dict[str, Any]:
+    return run.turning_peak(f"dev:{name}")
 
 
 def headline_numbers(runs: Mapping[str, ScenarioRun], setup: PaperSetup) -> dict[str, Any]:
-    """The numbers of the paper's Section 4 from the simulated scenarios (peaks over each
-    run's data; a number from an incomplete run is flagged in ``incomplete``)."""
+    """The numbers of the paper's Section 4 from the simulated scenarios: deviations from
+    the undisturbed flight, peaks only where the curve turns (a number from an incomplete
+    run is flagged in ``incomplete``)."""
     out: dict[str, Any] = {}
     incomplete: list[str] = []
+    notes: list[str] = []
+    side = setup.gust_side
     if "gust_no_gms" in runs and "gust_gms" in runs:
         a, b = runs["gust_no_gms"], runs["gust_gms"]
-        z0, z1 = a.peak("body.z"), b.peak("body.z")
-        out["z_no_gms_m"] = _finite(z0)
-        out["z_gms_m"] = _finite(z1)
-        r0, r1 = a.peak("body.roll"), b.peak("body.roll")
-        out["roll_no_gms_rad"] = _finite(r0)
-        out["roll_gms_rad"] = _finite(r1)
-        # peaks over different time windows are not comparable: no mitigation then
         both = a.complete and b.complete
-        out["mitigation_pct"] = _finite(100.0 * (1.0 - z1 / z0)) if both and z0 > 0 else None
-        out["roll_mitigation_pct"] = _finite(100.0 * (1.0 - r1 / r0)) if both and r0 > 0 \
-            else None
-        out["mitigation_note"] = "" if both else (
-            "not computed: " + ", ".join(f"{r.name} stopped at t = {r.t_stop:.4g} s"
-                                         for r in (a, b) if not r.complete))
         for tag, r in (("no_gms", a), ("gms", b)):
-            z = np.asarray(r.result["body.z"], dtype=float)
-            out[f"z_up_{tag}_m"] = _finite(float(np.max(z))) if z.size else None
-            out[f"z_final_{tag}_m"] = _finite(float(z[-1])) if z.size else None
-            out[f"z_peak_time_{tag}_s"] = _finite(float(r.result.t[int(np.argmax(np.abs(z)))])) \
-                if z.size else None
-            out[f"sway_velocity_final_{tag}_m_s"] = _sway(r)
-            out[f"roll_final_{tag}_rad"] = _finite(float(r.result["body.roll"][-1]))
-        out["wing_load_peak_no_gms_N"] = _finite(a.peak(f"wing_{setup.gust_side}.load"))
-        out["wing_load_peak_gms_N"] = _finite(b.peak(f"wing_{setup.gust_side}.load"))
-        out["forward_velocity_final_no_gms_m_s"] = _finite(
-            float(a.result["body.forward_velocity"][-1]))
-        out["forward_velocity_final_gms_m_s"] = _finite(
-            float(b.result["body.forward_velocity"][-1]))
+            dz = _deviation(r, "cm_z")
+            out[f"z_{tag}_m"] = _finite(abs(dz["value"])) if dz["value"] is not None else None
+            out[f"z_peak_time_{tag}_s"] = dz["t"]
+            out[f"z_end_{tag}_m"] = _finite(dz["end_value"])
+            out[f"z_peak_kind_{tag}"] = dz["kind"]
+            if dz["kind"] == "rising":
+                notes.append(f"gust_{tag}: the z deviation is still growing at the end of the "
+                             f"run ({dz['end_slope'] or float('nan'):.3g} m/s): no peak")
+            dr = _deviation(r, "body.roll")
+            out[f"roll_{tag}_rad"] = _finite(abs(dr["value"])) if dr["value"] is not None \
+                else None
+            out[f"roll_end_{tag}_rad"] = _finite(dr["end_value"])
+            out[f"roll_peak_kind_{tag}"] = dr["kind"]
+            out[f"wing_load_peak_{tag}_N"] = _finite(r.peak(f"wing_{side}.load"))
+            out[f"lateral_end_{tag}_m"] = _finite(float(r.series("dev:cm_y")[1][-1]))
+        z0, z1 = out["z_no_gms_m"], out["z_gms_m"]
+        out["mitigation_pct"] = _finite(100.0 * (1.0 - z1 / z0)) \
+            if both and z0 and z1 is not None else None
+        r0, r1 = out["roll_no_gms_rad"], out["roll_gms_rad"]
+        out["roll_mitigation_pct"] = _finite(100.0 * (1.0 - r1 / r0)) \
+            if both and r0 and r1 is not None else None
         l0, l1 = out["wing_load_peak_no_gms_N"], out["wing_load_peak_gms_N"]
         out["load_mitigation_pct"] = _finite(100.0 * (1.0 - l1 / l0)) \
             if both and l0 and l1 is not None else None
+        out["mitigation_note"] = "" if both else (
+            "not computed: " + ", ".join(f"{r.name} stopped at t = {r.t_stop:.4g} s"
+                                         for r in (a, b) if not r.complete))
         incomplete += [r.name for r in (a, b) if not r.complete]
     if "heave_no_gms" in runs and "heave_gms" in runs:
         a, b = runs["heave_no_gms"], runs["heave_gms"]
-        z0, z1 = a.peak("body.z"), b.peak("body.z")
-        out["z_heave_no_gms_m"] = _finite(z0)
-        out["z_heave_gms_m"] = _finite(z1)
+        za, zb = _deviation(a, "cm_z"), _deviation(b, "cm_z")
+        out["z_heave_no_gms_m"] = _finite(abs(za["value"])) if za["value"] is not None else None
+        out["z_heave_gms_m"] = _finite(abs(zb["value"])) if zb["value"] is not None else None
         both = a.complete and b.complete
-        out["heave_mitigation_pct"] = _finite(100.0 * (1.0 - z1 / z0)) \
-            if both and z0 > 0 else None
+        h0, h1 = out["z_heave_no_gms_m"], out["z_heave_gms_m"]
+        out["heave_mitigation_pct"] = _finite(100.0 * (1.0 - h1 / h0)) \
+            if both and h0 and h1 is not None else None
+        out["heave_load_peak_no_gms_N"] = _finite(a.peak(f"wing_{side}.load"))
+        out["heave_load_peak_gms_N"] = _finite(b.peak(f"wing_{side}.load"))
         incomplete += [r.name for r in (a, b) if not r.complete]
     if "fig12" in runs:
         r = runs["fig12"]
-        peaks = [r.peak(f"wing_{setup.gust_side}.f{i}.coil_current")
-                 for i in setup.fig12_feathers]
+        peaks = [r.peak(f"dev:wing_{side}.f{i}.coil_current") for i in setup.fig12_feathers]
         amps = list(setup.fig12_amplitudes)
         out["current_peaks_A"] = [_finite(p) for p in peaks]
         out["current_gusts_m_s"] = amps
@@ -533,20 +764,37 @@ def headline_numbers(runs: Mapping[str, ScenarioRun], setup: PaperSetup) -> dict
             out["current_ratio_13"] = None
         if not r.complete:
             incomplete.append(r.name)
-    if "free" in runs:
-        r = runs["free"]
-        t, cs = r.series(f"mech_{setup.gust_side}.crank_speed")
-        half = t >= 0.5 * t[-1] if t.size > 1 else np.ones_like(t, dtype=bool)
-        mean_cs = float(np.mean(cs[half])) if cs.size else float("nan")
-        _, th = r.series(f"mech_{setup.gust_side}.theta")
+    power = [runs[n].peak(f"wing_{w}.f{i}.coil_power") for n in ("gust_gms", "fig12",
+                                                                  "heave_gms", "free_gms")
+             if n in runs for w in ("l", "r") for i in range(1, setup.feathers_per_wing + 1)]
+    out["coil_power_peak_W"] = _finite(max(power)) if power else None
+    sat = [float(np.mean(np.asarray(runs[n].result[f"wing_{w}.f{i}.saturated"]) > 0))
+           for n in ("gust_gms",) if n in runs for w in ("l", "r")
+           for i in range(1, setup.feathers_per_wing + 1)]
+    out["amplifier_saturated_fraction"] = _finite(max(sat)) if sat else None
+    if "free_gms" in runs:
+        r = runs["free_gms"]
+        t, cs = r.series(f"mech_{side}.crank_speed")
+        mean_cs = float(np.mean(cs)) if cs.size else float("nan")
+        _, th = r.series(f"mech_{side}.theta")
         out["crank_speed_mean_rad_s"] = _finite(mean_cs)
         out["flapping_frequency_hz"] = _finite(abs(mean_cs) / (2 * math.pi))
         out["flapping_amplitude_rad"] = _finite(0.5 * float(np.ptp(th))) if th.size else None
-        out["wing_omega_max_rad_s"] = _finite(r.peak(f"wing_{setup.gust_side}.omega"))
-        out["z_free_m"] = _finite(r.peak("body.z"))
+        out["wing_omega_max_rad_s"] = _finite(r.peak(f"wing_{side}.omega"))
+        _, z = r.series("cm_z")
+        out["climb_rate_free_gms_m_s"] = _finite(float(np.polyfit(t, z, 1)[0])) \
+            if t.size > 2 else None
+        if not r.complete:
+            incomplete.append(r.name)
+    if "free_no_gms" in runs:
+        r = runs["free_no_gms"]
+        t, z = r.series("cm_z")
+        out["climb_rate_free_no_gms_m_s"] = _finite(float(np.polyfit(t, z, 1)[0])) \
+            if t.size > 2 else None
         if not r.complete:
             incomplete.append(r.name)
     out["incomplete"] = incomplete
+    out["peak_notes"] = notes
     return out
 
 
@@ -554,13 +802,16 @@ def headline_numbers(runs: Mapping[str, ScenarioRun], setup: PaperSetup) -> dict
 @dataclass
 class Linearization:
     """Fig. 17 (SISO gust -> wing load) and the paper's A, B, C (all controllable inputs to
-    their conjugate outputs), linearized at the initial state and nominal inputs."""
+    their conjugate outputs), linearized at the steady flapping state, nominal inputs; and
+    the same SISO model with the paper's printed feather equations (11)-(18)."""
 
     siso: LinearModel | None = None
     full: LinearModel | None = None
+    printed: LinearModel | None = None
     poles: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
     zeros: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
     counts: dict[str, int] = field(default_factory=dict)
+    counts_printed: dict[str, int] = field(default_factory=dict)
     step_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     step_y: np.ndarray = field(default_factory=lambda: np.zeros(0))
     input: str = ""
@@ -592,14 +843,25 @@ def run_linearization(setup: PaperSetup, params: VehicleParameters,
     lz = Linearization(input=f"wing_{side}.gust", output=f"wing_{side}.load")
     t0 = time.perf_counter()
     try:
-        v = cache.get(params, setup.feathers_per_wing)
-        lz.siso = v.linearize(inputs=[lz.input], outputs=[lz.output])
-        lz.full = v.linearize(inputs=v.controllable_inputs, outputs=v.conjugate_outputs)
+        v = scenario_vehicle(setup, params, cache)
+        m, x0 = cache.steady(v, 1.0, setup.warm_up_s)
+        lz.siso = linearize(m, x0=x0, inputs=[lz.input], outputs=[lz.output])
+        lz.full = linearize(m, x0=x0, inputs=v.controllable_inputs,
+                            outputs=v.conjugate_outputs)
         lz.poles = lz.siso.poles()
         lz.counts = lz.siso.pole_counts()
         lz.zeros = lz.siso.zeros()
         lz.step_t = np.linspace(0.0, setup.duration, setup.n_out)
         lz.step_y = step_response(lz.siso, lz.step_t)
+        vp = cache.get(params, setup.feathers_per_wing, gravity=setup.gravity,
+                       damping_at=setup.damping_at, feather_variant="printed")
+        # the same operating point of the core; the printed feathers start at rest
+        xp = np.array(vp.system.x0, copy=True)
+        for i, n in enumerate(v.system.states):
+            if n in vp.system.states and ".f" not in n.split("_", 1)[-1]:
+                xp[vp.system.states.index(n)] = x0[i]
+        lz.printed = linearize(vp.model, x0=xp, inputs=[lz.input], outputs=[lz.output])
+        lz.counts_printed = lz.printed.pole_counts()
     except (BondGraphError, ValueError, np.linalg.LinAlgError) as exc:
         lz.error = f"{type(exc).__name__}: {exc}"
     lz.wall_s = time.perf_counter() - t0
@@ -630,7 +892,23 @@ class SensitivityRow:
                 "error": self.error, "complete": self.complete, "wall_s": self.wall_s}
 
 
-HEADLINE_SCENARIOS = ("gust_no_gms", "gust_gms", "fig12")
+HEADLINE_SCENARIOS = ("free_gms", "free_no_gms", "gust_no_gms", "gust_gms", "fig12")
+
+
+def run_scenarios(names: Sequence[str], setup: PaperSetup, params: VehicleParameters,
+                  cache: VehicleCache, log: Callable[[str], None] | None = None
+                  ) -> dict[str, ScenarioRun]:
+    """Run scenarios, each undisturbed reference first (deviations are measured from it)."""
+    order = [n for n in SCENARIOS if n in names or n in {REFERENCE.get(m) for m in names}]
+    runs: dict[str, ScenarioRun] = {}
+    for name in order:
+        ref = runs.get(REFERENCE.get(name, ""))
+        runs[name] = run_scenario(name, setup, params, cache, reference=ref)
+        r = runs[name]
+        if log:
+            log(f"{name}: {r.status_text} in {r.wall_s:.2f} s"
+                + ("" if r.complete else f" (stopped at t = {r.t_stop:.4g} s)"))
+    return runs
 
 
 def sensitivity(setup: PaperSetup, cache: VehicleCache | None = None,
@@ -663,7 +941,7 @@ def _sensitivity_row(setup: PaperSetup, key: str, step: float,
         moved = setup.with_values({key: val})
         moved.validate()
         params = moved.params()
-        runs = {n: run_scenario(n, moved, params, cache) for n in HEADLINE_SCENARIOS}
+        runs = run_scenarios(HEADLINE_SCENARIOS, moved, params, cache)
         h = headline_numbers(runs, moved)
         row.metrics = {m: h.get(m) for m in METRICS}
         row.status = {n: r.status for n, r in runs.items()}
@@ -686,6 +964,8 @@ class PaperResults:
     sensitivity: list[SensitivityRow]
     vehicles: dict[str, dict[str, Any]]
     timings: dict[str, float]
+    calibrated: dict[str, Any] = field(default_factory=dict)
+    checks: dict[str, Any] = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -694,6 +974,8 @@ class PaperResults:
     def notes(self) -> list[str]:
         """One line per scenario that did not finish (empty when all did)."""
         out = [r.note for r in self.runs.values() if not r.complete]
+        if self.calibrated and self.calibrated.get("status") not in ("ok", "fixed"):
+            out.append(f"calibration: {self.calibrated.get('status')}")
         if not self.linear.ok:
             out.append(f"linearization failed: {self.linear.error}")
         return out
@@ -721,6 +1003,8 @@ class PaperResults:
         h["C_shape"] = list(full.C.shape) if full is not None else None
         h["siso_order"] = int(lin.siso.A.shape[0]) if lin.siso is not None else None
         h["poles_rhp"] = lin.counts.get("rhp")
+        h["poles_rhp_printed"] = lin.counts_printed.get("rhp")
+        h["poles_origin_printed"] = lin.counts_printed.get("origin")
         h["poles_origin"] = lin.counts.get("origin")
         h["poles_lhp"] = lin.counts.get("lhp")
         h["unstable"] = (lin.counts.get("rhp", 0) > 0) if lin.ok else None
@@ -728,6 +1012,13 @@ class PaperResults:
         h["step_final"] = _finite(float(lin.step_y[-1])) if lin.step_y.size else None
         h["step_max_abs"] = _finite(float(np.max(np.abs(lin.step_y)))) \
             if lin.step_y.size else None
+        h["calibrated"] = {k: self.calibrated.get(k) for k in
+                           ("name", "value", "unit", "target_key", "target", "status")}
+        h["calibration_evaluations"] = self.calibrated.get("evaluations", [])
+        h["momentum_drift_rel"] = self.checks.get("force_free", {}).get("momentum_drift_rel")
+        h["angular_momentum_drift_rel"] = self.checks.get("force_free", {}).get(
+            "angular_momentum_drift_rel")
+        h["checks"] = self.checks
         h["complete"] = self.complete
         h["notes"] = self.notes()
         h["status"] = {n: r.status_dict() for n, r in self.runs.items()}
@@ -741,12 +1032,16 @@ class PaperResults:
         return _jsonable(h)
 
 
-def motor_speed_limits(params: VehicleParameters) -> dict[str, float | None]:
-    """The motor's steady speed against its own damping only, ``k V / (k^2 + R b)``, and
-    the crank speed it gives through the gear: the ceiling of the flapping rate."""
+def motor_speed_limits(params: VehicleParameters,
+                       damping_at: str = "gear_output") -> dict[str, float | None]:
+    """The motor's steady speed against its own damping only, ``k V / (k^2 + R b_eff)``
+    (``b_eff``: the damping seen at the rotor, ``b``, ``b n`` or ``b n^2`` on the rotor, the
+    intermediate or the output shaft), and the crank speed it gives through the gear: the
+    ceiling of the flapping rate."""
     k, v = params["motor.torque_constant"], params["motor.voltage"]
     r, b, n = params["motor.resistance"], params["motor.damping"], params["motor.gear_ratio"]
-    w = k * v / (k * k + r * b)
+    b_eff = b * {"rotor": 1.0, "intermediate": n, "gear_output": n * n}[damping_at]
+    w = k * v / (k * k + r * b_eff)
     return {"motor_free_speed_rad_s": _finite(w), "crank_free_speed_rad_s": _finite(n * w),
             "motor_stall_current_A": _finite(v / r),
             "motor_electrical_damping_Nms": _finite(k * k / r)}
@@ -760,13 +1055,15 @@ def vehicle_info(v: Vehicle) -> dict[str, Any]:
             "n_disturbance_inputs": len(v.disturbance_inputs),
             "n_conjugate_outputs": len(v.conjugate_outputs),
             "core_states": int(s.n_states) - 16 * v.feathers_per_wing,
+            "gravity": v.gravity, "damping_at": v.damping_at,
             "timings_s": dict(v.timings)}
 
 
 def run_paper(setup: PaperSetup | None = None, *, sensitivity_study: bool = True,
               progress: bool | None = None,
               log: Callable[[str], None] | None = None) -> PaperResults:
-    """Run every scenario, the linearizations and (``sensitivity_study``) the sensitivity.
+    """Calibrate the gust length (unless the setup fixes it), run every scenario, the
+    checks, the linearizations and (``sensitivity_study``) the sensitivity.
 
     Raises
     ------
@@ -781,22 +1078,37 @@ def run_paper(setup: PaperSetup | None = None, *, sensitivity_study: bool = True
     params = setup.params()
     cache = VehicleCache()
     timings: dict[str, float] = {}
-    runs: dict[str, ScenarioRun] = {}
-    for name in SCENARIOS:
-        runs[name] = run_scenario(name, setup, params, cache)
-        timings[f"simulate {name}"] = runs[name].wall_s
-        r = runs[name]
-        say(f"{name}: {r.status_text} in {r.wall_s:.2f} s"
-            + ("" if r.complete else f" (stopped at t = {r.t_stop:.4g} s)"))
+    free = run_scenarios(["free_no_gms"], setup, params, cache)["free_no_gms"]
+    if setup.gust_length_m is None:
+        cal = calibrate_gust_length(setup, params, cache, free)
+        timings["calibration"] = cal["wall_s"]
+        say(f"calibration: gust length {cal['value']} m ({cal['status']}) in "
+            f"{cal['wall_s']:.1f} s")
+        length = cal["value"] if cal["value"] is not None else 0.5 * sum(
+            setup.calibration_bracket)
+        setup = dataclasses.replace(setup, gust_length_m=float(length))
+    else:
+        cal = {"name": CALIBRATION["name"], "unit": CALIBRATION["unit"],
+               "target_key": CALIBRATION["target_key"], "target": setup.calibration_target,
+               "value": setup.gust_length_m, "status": "fixed", "evaluations": []}
+    runs = run_scenarios(list(SCENARIOS), setup, params, cache, say)
+    for name, r in runs.items():
+        timings[f"simulate {name}"] = r.wall_s
+    t0 = time.perf_counter()
+    checks = {"force_free": force_free_check(setup, params, cache),
+              "wing_rate_readings": wing_rate_readings(setup, params, cache)}
+    timings["checks"] = time.perf_counter() - t0
+    say(f"checks: momentum drift {checks['force_free'].get('momentum_drift_rel')} in "
+        f"{timings['checks']:.1f} s")
     lin = run_linearization(setup, params, cache)
     timings["linearize"] = lin.wall_s
     say(f"linearization: {'ok' if lin.ok else lin.error} in {lin.wall_s:.2f} s")
-    vehicles = {}
-    for n in sorted({0, setup.feathers_per_wing}):
-        vehicles[str(n)] = vehicle_info(cache.get(params, n))
+    vehicles = {str(setup.feathers_per_wing): vehicle_info(scenario_vehicle(setup, params,
+                                                                              cache))}
     timings["build vehicles (base)"] = cache.build_s
+    timings["warm-up to steady flapping"] = cache.warm_s
     headline = headline_numbers(runs, setup)
-    headline.update(motor_speed_limits(params))
+    headline.update(motor_speed_limits(params, setup.damping_at))
     rows: list[SensitivityRow] = []
     if sensitivity_study and setup.sensitivity_keys:
         t0 = time.perf_counter()
@@ -807,7 +1119,8 @@ def run_paper(setup: PaperSetup | None = None, *, sensitivity_study: bool = True
         say(f"sensitivity: {len(rows)} cases in {timings['sensitivity']:.1f} s")
     timings["vehicles built"] = float(cache.n_built)
     timings["studies total"] = time.perf_counter() - t_all
-    return PaperResults(setup, params, runs, lin, headline, rows, vehicles, timings)
+    return PaperResults(setup, params, runs, lin, headline, rows, vehicles, timings, cal,
+                        checks)
 
 
 def base_metrics(res: PaperResults) -> dict[str, float | None]:
@@ -815,8 +1128,9 @@ def base_metrics(res: PaperResults) -> dict[str, float | None]:
     return {m: res.headline.get(m) for m in METRICS}
 
 
-__all__ = ["HEADLINE_SCENARIOS", "METRICS", "PAPER", "QUICK_SENSITIVITY_KEYS", "SCENARIOS",
-           "SENSITIVITY_KEYS", "SETUP_REASONS", "Linearization", "PaperResults", "PaperSetup",
-           "ScenarioRun", "SensitivityRow", "VehicleCache", "base_metrics", "headline_numbers",
-           "run_linearization", "run_paper", "run_scenario", "sensitivity", "step_response",
-           "vehicle_info"]
+__all__ = ["CALIBRATION", "HEADLINE_SCENARIOS", "METRICS", "PAPER", "QUICK_SENSITIVITY_KEYS",
+           "REFERENCE", "SCENARIOS", "SENSITIVITY_KEYS", "SETUP_REASONS", "Linearization",
+           "PaperResults", "PaperSetup", "ScenarioRun", "SensitivityRow", "VehicleCache",
+           "base_metrics", "calibrate_gust_length", "force_free_check", "headline_numbers",
+           "run_linearization", "run_paper", "run_scenario", "run_scenarios", "sensitivity",
+           "step_response", "turning_peak", "vehicle_info", "wing_rate_readings"]

@@ -44,7 +44,6 @@ open, ``s(x) = tanh((sqrt(x^2 + eps^2) - eps)/x_open)``, ``eps = 0.05 x_open``.
 
 from __future__ import annotations
 
-
 from ..bondgraph import GY, TF, BondGraph, C, I, MSe, MSf, One, R, Zero
 from .params import VehicleParameters, declare_parameters
 

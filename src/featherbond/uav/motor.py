@@ -8,12 +8,13 @@ Law (relative to the body, whose roll rate adds to the rotor's spin)::
     omega_c = n omega_m                               (gear TF, n = 0.112)
 
 Bond graph: ``MSe battery -> 1_i [Ra, La] -> GY k -> 1_wm -> TF sqrt(n) -> 1_mid -> TF
-sqrt(n) -> 1_shaft -> port out`` (SmartBird's two-stage gear, taken as two equal stages),
-the damping R on one of the three shafts; the rotor is an axial rotor on ``sigma e_x`` (:func:`~featherbond.uav.multibody.
-axial_rotor`): its inertia sits on the absolute spin ``omega_x + sigma omega_m``, so the
-motor's torque reacts on the body and the rotor's spin couples gyroscopically to pitch
-and yaw. The battery voltage is the input ``V`` (nominal 7.2 V), so the linearization has
-it in B as the paper's two Se inputs. Units: V, ohm, H, N m/A, N m s/rad, kg m^2.
+sqrt(n) -> 1_shaft -> port out`` (SmartBird's two-stage gear, taken as two equal
+stages), the damping R on one of the three shafts; the rotor is an axial rotor on
+``sigma e_x`` (:func:`~featherbond.uav.multibody.axial_rotor`): its inertia sits on the
+absolute spin ``omega_x + sigma omega_m``, so the motor's torque reacts on the body and
+the rotor's spin couples gyroscopically to pitch and yaw. The battery voltage is the
+input ``V`` (nominal 7.2 V), so the linearization has it in B as the paper's two Se
+inputs. Units: V, ohm, H, N m/A, N m s/rad, kg m^2.
 
 Where Table 2's damping acts is a choice (``damping_at``): on the rotor (``"rotor"``, b
 times the motor speed), on the gear's intermediate shaft (``"intermediate"``) or on its
@@ -26,7 +27,6 @@ from ..bondgraph import GY, TF, BondGraph, I, MSe, One, R
 from ..bondgraph.errors import ParameterError
 from .multibody import axial_rotor, body_ports
 from .params import VehicleParameters, declare_parameters
-
 
 DAMPING_AT = ("rotor", "intermediate", "gear_output")
 

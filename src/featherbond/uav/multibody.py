@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..bondgraph import MGY, MSe, MTF, TF, BondGraph, I, One, Zero
+from ..bondgraph import MGY, MTF, TF, BondGraph, I, MSe, One, Zero
 
 AXES = "xyz"
 PORTS = {"vx": "surge", "vy": "sway", "vz": "heave", "wx": "roll", "wy": "pitch", "wz": "yaw"}
@@ -61,7 +61,7 @@ def gravity_parameters(g: BondGraph) -> None:
         g.parameter(f"zb_{c}", v, unit="1", source="set by the vehicle: world up in body axes")
 
 
-def _mtf(g: BondGraph, name: str, modulus: str, src: str, dst: str) -> None:
+def flow_into(g: BondGraph, name: str, modulus: str, src: str, dst: str) -> None:
     """Flow ``modulus * src.f`` into the 0-junction ``dst`` (force back onto ``src``)."""
     g.add(MTF(name, modulus))
     g.connect(src, f"{name}.1")
@@ -88,9 +88,9 @@ def point_mass(g: BondGraph, name: str, mass: str, r: Sequence[str],
         g.connect(f"v{c}", s)
         for w, mod in cross[c]:
             if mod.strip("-() ") not in ("0", "0.0"):
-                _mtf(g, f"{name}_T{c}{w}", mod, w, s)
+                flow_into(g, f"{name}_T{c}{w}", mod, w, s)
         if dr is not None and rate is not None and dr[k].strip() not in ("0", "0.0"):
-            _mtf(g, f"{name}_T{c}q", dr[k], rate, s)
+            flow_into(g, f"{name}_T{c}q", dr[k], rate, s)
         g.connect(s, v)
         g.connect(v, f"{name}_m{c}")
         if gravity:
@@ -121,7 +121,7 @@ def turning_body(g: BondGraph, name: str, inertia: Sequence[str], q: str, sigma:
             if mod is None:
                 g.connect(src, sj)
             else:
-                _mtf(g, f"{name}_T{ax}{src}", mod, src, sj)
+                flow_into(g, f"{name}_T{ax}{src}", mod, src, sj)
         if ax == "x":
             g.add(TF(f"{name}_Tq", sigma))
             g.connect(rate, f"{name}_Tq.1")

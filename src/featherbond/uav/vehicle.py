@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ..bondgraph import BondGraph, CompiledModel, compile_model, derive, linearize, simulate
+from ..bondgraph import BondGraph, CompiledModel, One, compile_model, derive, linearize, simulate
 from ..bondgraph.equations import EquationSystem
 from ..bondgraph.errors import ParameterError, SimulationError
 from ..bondgraph.inputs import SignalInput
@@ -35,7 +35,7 @@ BODY_PORTS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 def build_vehicle(params: VehicleParameters | None = None, feathers_per_wing: int = 8,
                   *, damping_at: str = "gear_output",
-                  feather_variant: str = "graph") -> BondGraph:
+                  feather_variant: str = "graph", synchronized: bool = True) -> BondGraph:
     """The whole vehicle as one bond graph (``feathers_per_wing = 0``: without feathers).
 
     Every part is a body attached to the torso (see :mod:`featherbond.uav.multibody`):
@@ -63,8 +63,15 @@ def build_vehicle(params: VehicleParameters | None = None, feathers_per_wing: in
         g.add(mdef, name=f"motor_{s}", params={"side": float(sign)})
         g.add(kdef, name=f"mech_{s}", params={"side": float(sign), **env})
         g.add(wdefs[sign], name=f"wing_{s}", params={"theta": f"mech_{s}.theta", **env, **pose})
+    if synchronized:
+        # one crankshaft: both motors drive it, both mechanisms take their crank from it
+        g.add(One("crankshaft"))
     for s, _ in SIDES:
-        g.connect(f"motor_{s}.out", f"mech_{s}.in", name=f"drive_{s}")
+        if synchronized:
+            g.connect(f"motor_{s}.out", "crankshaft", name=f"drive_{s}")
+            g.connect("crankshaft", f"mech_{s}.in", name=f"crank_{s}")
+        else:
+            g.connect(f"motor_{s}.out", f"mech_{s}.in", name=f"drive_{s}")
         g.connect(f"mech_{s}.wing", f"wing_{s}.hinge", name=f"hinge_{s}")
         for port in BODY_PORTS:
             g.connect(f"wing_{s}.{port}", f"body.{port}", name=f"{port}_w{s}")
@@ -96,6 +103,7 @@ def _world_outputs(g: BondGraph, n: int) -> None:
             parts.append((m, rr, tuple(f"{pre}_v{c}.f" for c in "xyz")))
     mass = " + ".join(m for m, _, _ in parts)
     g.signal("M_total", mass)
+    g.output("mass", "M_total")
     rc = tuple("(" + " + ".join(f"({m})*({r[k]})" for m, r, _ in parts) + ")/M_total"
                for k in range(3))
     vc = tuple("(" + " + ".join(f"({m})*({v[k]})" for m, _, v in parts) + ")/M_total"
@@ -146,12 +154,14 @@ class Vehicle:
     gravity: str = "world"
     damping_at: str = "gear_output"
     feather_variant: str = "graph"
+    synchronized: bool = True
     _steady: Any = field(default=None, repr=False)
 
     @classmethod
     def build(cls, params: VehicleParameters | None = None, feathers_per_wing: int = 8,
               overrides: Mapping[str, float] | None = None, *, gravity: str = "world",
-              damping_at: str = "gear_output", feather_variant: str = "graph") -> Vehicle:
+              damping_at: str = "gear_output", feather_variant: str = "graph",
+              synchronized: bool = True) -> Vehicle:
         """Derive and compile the vehicle.
 
         Parameters
@@ -171,6 +181,11 @@ class Vehicle:
             ``"graph"``: the feather derived from its bond graph (default). ``"printed"``:
             the paper's equations (11)-(18) as printed, not power-consistent (see
             :func:`~featherbond.uav.feather.feather_printed`).
+        synchronized : bool
+            ``True`` (default): both motors drive one crankshaft, so the wings flap in
+            phase (SmartBird's single crank). ``False``: the paper's two independent drive
+            trains; their phase difference is then unstable on the free vehicle (it grows
+            tenfold in about 0.25 s, see docs/uav/vehicle.md).
         """
         if gravity not in GRAVITY:
             raise ParameterError(f"gravity = {gravity!r}: choose one of {', '.join(GRAVITY)}",
@@ -182,7 +197,7 @@ class Vehicle:
             p = p.override({"flight.gravity": 0.0})
         t0 = time.perf_counter()
         g = build_vehicle(p, feathers_per_wing, damping_at=damping_at,
-                          feather_variant=feather_variant)
+                          feather_variant=feather_variant, synchronized=synchronized)
         t1 = time.perf_counter()
         s = derive(g)
         t2 = time.perf_counter()
@@ -190,7 +205,8 @@ class Vehicle:
         t3 = time.perf_counter()
         return cls(p, feathers_per_wing, g, s, m,
                    {"build": t1 - t0, "derive": t2 - t1, "compile": t3 - t2}, gravity=gravity,
-                   damping_at=damping_at, feather_variant=feather_variant)
+                   damping_at=damping_at, feather_variant=feather_variant,
+                   synchronized=synchronized)
 
     # -- names --------------------------------------------------------------------------
     def feather_names(self, side: str = "r") -> list[str]:

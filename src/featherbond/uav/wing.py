@@ -41,10 +41,10 @@ is the flat plate's cross-flow force.
 
 from __future__ import annotations
 
-from ..bondgraph import MSf, BondGraph, One, R, Zero
+from ..bondgraph import BondGraph, MSf, One, R, Zero
 from ..bondgraph.errors import ParameterError
 from .feather import FEATHER_VARIANTS, feather, feather_coefficients, feather_printed
-from .multibody import _mtf, body_ports, gravity_parameters, point_mass, turning_body
+from .multibody import body_ports, flow_into, gravity_parameters, point_mass, turning_body
 from .params import VehicleParameters
 
 
@@ -120,7 +120,7 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0,
     g.connect("gust_src", "aero")
     for j, mod in (("vy", "side*sin(theta)"), ("vz", "-cos(theta)"),
                    ("wx", "-side*(y_r*cos(theta) + x1)"), ("w", "-x1")):
-        _mtf(g, f"T_ac_{j}", mod, j, "aero")
+        flow_into(g, f"T_ac_{j}", mod, j, "aero")
     vents = " + ".join(f"f{i}.opening" for i in range(1, feathers + 1)) or "0"
     g.parameter("a", co["a"], unit="1", source="derived: area_fraction / feathers per wing")
     g.signal("open_share", f"gms*a*({vents})")
