@@ -22,8 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from ..studies.paper import PaperResults, PaperSetup, run_paper
-from .figures import FIGURES, figure_tables, save_figure
-from .html import FigureOutput, write_index
+from .figures import FIGURES, figure_tables
+from .html import write_index
+from .kit import FigureCard, ReportError, write_atomic
+from .plotkit import save_figure
 
 #: The names ``--only`` accepts: the figures (``sensitivity`` also runs the study).
 SECTIONS: tuple[str, ...] = tuple(FIGURES)
@@ -37,7 +39,7 @@ class ReproduceOutput:
     index: Path
     headline_path: Path
     headline: dict[str, Any]
-    figures: list[FigureOutput]
+    figures: list[FigureCard]
     results: PaperResults
     timings: dict[str, float] = field(default_factory=dict)
 
@@ -48,7 +50,8 @@ class ReproduceOutput:
 
 def reproduce(setup: PaperSetup | None = None, out: str | Path = "results/paper",
               only: Iterable[str] | None = None, progress: bool | None = None,
-              log: Callable[[str], None] | None = None, command: str = "") -> ReproduceOutput:
+              log: Callable[[str], None] | None = None, command: str = "",
+              single_file: bool = False) -> ReproduceOutput:
     """Run the paper's scenarios and write the report into ``out``.
 
     Parameters
@@ -65,11 +68,18 @@ def reproduce(setup: PaperSetup | None = None, out: str | Path = "results/paper"
         tqdm bar for the sensitivity study (``None``: only on a terminal).
     log : callable, optional
         Receives one line per stage.
+    command : str
+        The command line, shown in the page's header.
+    single_file : bool
+        Inline the figures (and every linked file) into ``index.html`` as data URIs, so
+        the page can be sent on its own.
 
     Raises
     ------
     ParameterError
         For an unknown figure name or an inconsistent setup.
+    ReportError
+        When the page's template fails or a figure's file is missing (no page is written).
     """
     from ..bondgraph.errors import ParameterError
 
@@ -87,20 +97,14 @@ def reproduce(setup: PaperSetup | None = None, out: str | Path = "results/paper"
                     log=say)
     timings = dict(res.timings)
     t0 = time.perf_counter()
-    figures: list[FigureOutput] = []
+    figures: list[FigureCard] = []
     for fid in chosen:
         spec = FIGURES[fid]
         if spec.needs_sensitivity and not res.sensitivity:
             continue
         fig = spec.plot(res)
-        png, svg = save_figure(fig, out_dir, fid)
+        figures.append(save_figure(fig, out_dir, fid, figure_tables(res, fid), spec.title))
         fig.clear()
-        csvs = []
-        for stem, df in figure_tables(res, fid).items():
-            path = out_dir / f"{stem}.csv"
-            df.to_csv(path, index=df.index.name is not None)
-            csvs.append(path.name)
-        figures.append(FigureOutput(fid, spec.title, png.name, svg.name, csvs))
     timings["figures"] = time.perf_counter() - t0
     say(f"figures: {len(figures)} in {timings['figures']:.1f} s")
     headline = res.headline_json()
@@ -110,13 +114,12 @@ def reproduce(setup: PaperSetup | None = None, out: str | Path = "results/paper"
     headline["timings"] = timings
     headline_path = out_dir / "headline.json"
     t1 = time.perf_counter()
-    headline_path.write_text(json.dumps(headline, indent=2, allow_nan=False) + "\n",
-                             encoding="utf-8")
-    index = write_index(res, out_dir, headline, figures, timings, command)
+    write_atomic(headline_path, json.dumps(headline, indent=2, allow_nan=False) + "\n")
+    index = write_index(res, out_dir, headline, figures, timings, command, single_file)
     timings["write"] = time.perf_counter() - t1
     timings["total"] = time.perf_counter() - t_all
     say(f"report: {index} ({timings['total']:.1f} s in all)")
     return ReproduceOutput(out_dir, index, headline_path, headline, figures, res, timings)
 
 
-__all__ = ["SECTIONS", "ReproduceOutput", "reproduce"]
+__all__ = ["SECTIONS", "ReportError", "ReproduceOutput", "reproduce"]

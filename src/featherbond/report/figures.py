@@ -2,18 +2,16 @@
 
 Every plot function takes a :class:`~featherbond.studies.paper.PaperResults` and returns a
 :class:`matplotlib.figure.Figure` (built without pyplot, so no GUI backend is involved and
-nothing is shown). :func:`figure_tables` gives the data of exactly the series a figure
+nothing is shown), with the helper of :mod:`featherbond.report.plotkit`.
+:func:`figure_tables` gives the data of exactly the series a figure
 plots, for the CSV files. A run that stopped early is drawn up to its last good point,
 ended by a cross and labelled with its status: never padded, never hidden.
 """
 
 from __future__ import annotations
 
-import textwrap
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -21,60 +19,23 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..studies.paper import METRICS, PAPER, PaperResults, ScenarioRun, base_metrics
+from .plotkit import (
+    C_FREE,
+    C_GMS,
+    C_NO_GMS,
+    C_SERIES,
+    Series,
+    draw,
+    legend,
+    mark_incomplete,
+    new_figure,
+    series_table,
+    style,
+)
 
-C_GMS = "#1f5fa8"
-C_NO_GMS = "#c0392b"
-C_FREE = "#7f8c8d"
-C_FEATHERS = ("#0b7a5a", "#e08e0b", "#7b4ea3", "#2c3e50", "#b03a77", "#5d6d7e")
-C_PAPER = "#444444"
-
-
-@dataclass
-class Curve:
-    """One plotted time series and where it came from."""
-
-    label: str
-    column: str
-    t: np.ndarray
-    y: np.ndarray
-    color: str
-    status: int = 0
-    status_text: str = "ok"
-    t_end: float | None = None
-    linestyle: str = "-"
-
-    @property
-    def complete(self) -> bool:
-        return self.status == 0
-
-    @property
-    def stop_label(self) -> str:
-        if self.complete:
-            return ""
-        t_stop = float(self.t[-1]) if self.t.size else float("nan")
-        return f"{self.status_text}: stopped at t = {t_stop:.3g} s"
-
-
-def _curve(run: ScenarioRun, signal: str, label: str, column: str, color: str,
-           linestyle: str = "-") -> Curve:
-    t, y = run.series(signal)
-    return Curve(label, column, t, y, color, run.status, run.status_text, run.t_end, linestyle)
-
-
-# ------------------------------------------------------------------------------------------
-def _style(ax: Axes) -> None:
-    ax.grid(True, alpha=0.3, linewidth=0.6)
-    for side in ("top", "right"):
-        ax.spines[side].set_visible(False)
-
-
-def _new(rows: int = 1, cols: int = 1, size: tuple[float, float] = (7.5, 4.2),
-         **kw: Any) -> tuple[Figure, np.ndarray]:
-    fig = Figure(figsize=size, layout="constrained")
-    axes: np.ndarray = fig.subplots(rows, cols, squeeze=False, **kw)
-    for ax in axes.flat:
-        _style(ax)
-    return fig, axes
+#: Back-compatible name of :class:`~featherbond.report.plotkit.Series`.
+Curve = Series
+C_FEATHERS = C_SERIES
 
 
 def _shade_gust(ax: Axes, res: PaperResults) -> None:
@@ -84,36 +45,14 @@ def _shade_gust(ax: Axes, res: PaperResults) -> None:
                alpha=0.6, lw=0, zorder=0, label="gust on")
 
 
-def _draw(ax: Axes, c: Curve, lw: float = 1.6) -> None:
-    label = c.label + (f" [{c.stop_label}]" if not c.complete else "")
-    if c.t.size:
-        ax.plot(c.t, c.y, color=c.color, lw=lw, ls=c.linestyle, label=label)
-    if not c.complete and c.t.size:
-        ax.plot([c.t[-1]], [c.y[-1]], marker="X", ms=10, color=c.color,
-                mec="black", mew=0.8, ls="none", zorder=5)
-        ax.annotate(c.stop_label, (c.t[-1], c.y[-1]), xytext=(8, 8),
-                    textcoords="offset points", fontsize=8, color=c.color,
-                    bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": c.color})
-
-
-def _incomplete_banner(fig: Figure, curves: Sequence[Curve]) -> None:
-    bad = [c for c in curves if not c.complete]
-    if bad:
-        text = "incomplete runs: " + "; ".join(
-            f"{c.label.split(' (')[0].split(',')[0]}: {c.stop_label}" for c in bad)
-        fig.suptitle("\n".join(textwrap.wrap(text, 110)), color="#b00020", fontsize=9)
-    t_end = max((c.t_end for c in curves if c.t_end is not None), default=None)
-    if t_end:
-        for ax in fig.axes:  # the intended time span, so a truncation is visible
-            ax.set_xlim(-0.01 * t_end, 1.01 * t_end)
-
-
-def _legend(ax: Axes, **kw: Any) -> None:
-    ax.legend(fontsize=8, frameon=False, **kw)
+def _curve(run: ScenarioRun, signal: str, label: str, column: str, color: str,
+           linestyle: str = "-") -> Series:
+    t, y = run.series(signal)
+    return Series(label, column, t, y, color, run.status, run.status_text, run.t_end, linestyle)
 
 
 # ------------------------------------------------------------------------------------------
-def _fig12_curves(res: PaperResults) -> tuple[list[Curve], list[Curve]]:
+def _fig12_curves(res: PaperResults) -> tuple[list[Series], list[Series]]:
     s, run = res.setup, res.runs["fig12"]
     gusts, currents = [], []
     for k, (i, amp) in enumerate(zip(s.fig12_feathers, s.fig12_amplitudes, strict=True)):
@@ -131,23 +70,23 @@ def _fig12_curves(res: PaperResults) -> tuple[list[Curve], list[Curve]]:
 def plot_fig12(res: PaperResults) -> Figure:
     """Voice-coil currents of feathers 1-3 under gusts of 35, 25 and 15 m/s."""
     gusts, currents = _fig12_curves(res)
-    fig, ax = _new(2, 1, (7.5, 5.2), sharex=True, height_ratios=[1, 2.2])
+    fig, ax = new_figure(2, 1, (7.5, 5.2), sharex=True, height_ratios=[1, 2.2])
     for c in gusts:
-        _draw(ax[0, 0], c, 1.3)
+        draw(ax[0, 0], c, 1.3)
     ax[0, 0].set_ylabel("gust on feather (m/s)")
-    _legend(ax[0, 0], loc="upper right")
+    legend(ax[0, 0], loc="upper right")
     for c in currents:
-        _draw(ax[1, 0], c)
+        draw(ax[1, 0], c)
     ax[1, 0].set_ylabel("voice-coil current (A)")
     ax[1, 0].set_xlabel("time (s)")
-    _legend(ax[1, 0], loc="upper right")
+    legend(ax[1, 0], loc="upper right")
     ax[0, 0].set_title("Fig. 12: voice-coil actuator currents, feathers 1-3 of the right wing",
                        fontsize=10, loc="left")
-    _incomplete_banner(fig, currents)
+    mark_incomplete(fig, currents)
     return fig
 
 
-def _fig13_curves(res: PaperResults) -> list[Curve]:
+def _fig13_curves(res: PaperResults) -> list[Series]:
     s = res.setup
     return [_curve(res.runs["free"], f"mech_{s.gust_side}.theta", "gust-free", "theta_free_rad",
                    C_FREE, "--"),
@@ -158,11 +97,11 @@ def _fig13_curves(res: PaperResults) -> list[Curve]:
 def plot_fig13(res: PaperResults) -> Figure:
     """The right wing's flapping angle, gust-free and under the gust."""
     curves = _fig13_curves(res)
-    fig, ax = _new()
+    fig, ax = new_figure()
     a = ax[0, 0]
     _shade_gust(a, res)
     for c in curves:
-        _draw(a, c)
+        draw(a, c)
     h = res.headline
     if h.get("flapping_frequency_hz") is not None:
         a.text(0.01, 0.02, f"flapping {h['flapping_frequency_hz']:.3g} Hz, amplitude "
@@ -173,26 +112,26 @@ def plot_fig13(res: PaperResults) -> Figure:
     a.set_xlabel("time (s)")
     a.set_ylabel("flapping angle (rad)")
     a.set_title("Fig. 13: flapping angle (right wing)", fontsize=10, loc="left")
-    _legend(a, loc="upper right")
-    _incomplete_banner(fig, curves)
+    legend(a, loc="upper right")
+    mark_incomplete(fig, curves)
     return fig
 
 
-def _pair(res: PaperResults, signal: str, stem: str) -> list[Curve]:
+def _pair(res: PaperResults, signal: str, stem: str) -> list[Series]:
     s = res.setup
     return [_curve(res.runs["gust_no_gms"], signal, "without GMS", f"{stem}_no_gms", C_NO_GMS),
             _curve(res.runs["gust_gms"], signal,
                    f"with GMS ({s.feathers_per_wing} feathers per wing)", f"{stem}_gms", C_GMS)]
 
 
-def _plot_pair(res: PaperResults, curves: list[Curve], ylabel: str, title: str,
+def _plot_pair(res: PaperResults, curves: list[Series], ylabel: str, title: str,
                paper_keys: tuple[str, str] | None, ours_keys: tuple[str, str] | None,
                unit: str) -> Figure:
-    fig, ax = _new()
+    fig, ax = new_figure()
     a = ax[0, 0]
     _shade_gust(a, res)
     for c in curves:
-        _draw(a, c)
+        draw(a, c)
     if paper_keys:
         for key, col, lab in ((paper_keys[0], C_NO_GMS, "without"), (paper_keys[1], C_GMS,
                                                                      "with")):
@@ -209,8 +148,8 @@ def _plot_pair(res: PaperResults, curves: list[Curve], ylabel: str, title: str,
     a.set_xlabel("time (s)")
     a.set_ylabel(ylabel)
     a.set_title(title, fontsize=10, loc="left")
-    _legend(a, loc="best")
-    _incomplete_banner(fig, curves)
+    legend(a, loc="best")
+    mark_incomplete(fig, curves)
     return fig
 
 
@@ -245,7 +184,7 @@ def plot_fig16(res: PaperResults) -> Figure:
     return fig
 
 
-def _gust_curves(res: PaperResults) -> tuple[list[Curve], list[Curve]]:
+def _gust_curves(res: PaperResults) -> tuple[list[Series], list[Series]]:
     s = res.setup
     inp = [_curve(res.runs["gust_gms"], f"wing_{s.gust_side}.gust",
                   f"gust on the right wing ({s.gust_amplitude:g} m/s peak)", "gust_m_s", "#8e6c00")]
@@ -256,21 +195,21 @@ def _gust_curves(res: PaperResults) -> tuple[list[Curve], list[Curve]]:
 def plot_gust(res: PaperResults) -> Figure:
     """The gust input and the right wing's gust load, with and without the GMS."""
     inp, load = _gust_curves(res)
-    fig, ax = _new(2, 1, (7.5, 5.0), sharex=True, height_ratios=[1, 1.6])
+    fig, ax = new_figure(2, 1, (7.5, 5.0), sharex=True, height_ratios=[1, 1.6])
     for c in inp:
-        _draw(ax[0, 0], c)
+        draw(ax[0, 0], c)
     ax[0, 0].set_ylabel("gust (m/s)")
     g = res.setup.gust(res.params)
     ax[0, 0].set_title(f"Gust input: 1-cosine, length {g.length_m:g} m at {g.airspeed:g} m/s "
                        f"({g.duration:.3g} s)", fontsize=10, loc="left")
-    _legend(ax[0, 0], loc="upper right")
+    legend(ax[0, 0], loc="upper right")
     _shade_gust(ax[1, 0], res)
     for c in load:
-        _draw(ax[1, 0], c)
+        draw(ax[1, 0], c)
     ax[1, 0].set_ylabel("right-wing gust load (N)")
     ax[1, 0].set_xlabel("time (s)")
-    _legend(ax[1, 0], loc="upper right")
-    _incomplete_banner(fig, inp + load)
+    legend(ax[1, 0], loc="upper right")
+    mark_incomplete(fig, inp + load)
     return fig
 
 
@@ -281,7 +220,7 @@ def plot_fig17(res: PaperResults) -> Figure:
     fig = Figure(figsize=(11.0, 4.2), layout="constrained")
     axes = fig.subplots(1, 3, width_ratios=[1.25, 1, 1.1])
     for a in axes:
-        _style(a)
+        style(a)
     if not lin.ok:
         for a in axes:
             a.text(0.5, 0.5, f"linearization failed:\n{lin.error}", ha="center", va="center",
@@ -304,7 +243,7 @@ def plot_fig17(res: PaperResults) -> Figure:
                        f"max Re(pole) = {float(np.max(p.real)):.2g}",
            transform=a.transAxes, va="top", fontsize=8,
            bbox={"boxstyle": "round", "fc": "white", "ec": "#bbb"})
-    _legend(a, loc="lower left")
+    legend(a, loc="lower left")
     b = axes[1]
     near_p = p[np.abs(p) < 200]
     near_z = z[np.abs(z) < 200]
@@ -317,8 +256,9 @@ def plot_fig17(res: PaperResults) -> Figure:
     hi = max(hi, 0.06 * (hi - lo))
     b.set_xlim(lo, hi)
     b.axvspan(0, hi, color="#fde2e2", alpha=0.7, lw=0, zorder=0, label="right half plane")
-    _legend(b, loc="lower left")
+    legend(b, loc="lower left")
     b.set_xlabel("real part (1/s)")
+    b.set_ylabel("imaginary part (rad/s)")
     b.set_title("near the origin (|s| < 200)", fontsize=10, loc="left")
     s = axes[2]
     s.plot(lin.step_t, lin.step_y, color=C_GMS, lw=1.6)
@@ -336,7 +276,7 @@ def plot_sensitivity(res: PaperResults) -> Figure:
     rows = res.sensitivity
     base = base_metrics(res)
     keys = list(dict.fromkeys(r.key for r in rows))
-    fig, ax = _new(1, 2, (11.0, max(3.0, 0.42 * len(keys) + 1.4)), sharey=True)
+    fig, ax = new_figure(1, 2, (11.0, max(3.0, 0.42 * len(keys) + 1.4)), sharey=True)
     for a, metric in zip(ax[0], ("mitigation_pct", "z_gms_m"), strict=True):
         b0 = base.get(metric)
         deltas = sorted(abs(v - b0) for r in rows if (v := r.metrics.get(metric)) is not None
@@ -376,29 +316,23 @@ def plot_sensitivity(res: PaperResults) -> Figure:
 
 
 # ------------------------------------------------------------------------------------------
-def _wide(curves: Sequence[Curve]) -> pd.DataFrame:
-    cols = [pd.Series(c.y, index=pd.Index(c.t, name="t_s"), name=c.column) for c in curves]
-    df = pd.concat(cols, axis=1, join="outer").sort_index()
-    return df
-
-
 def figure_tables(res: PaperResults, fig_id: str) -> dict[str, pd.DataFrame]:
     """The plotted data of a figure, by CSV file stem (a column per plotted series; a run
     that stopped early leaves its cells empty after its last point)."""
     if fig_id == "fig12":
         g, c = _fig12_curves(res)
-        return {"fig12": _wide(g + c)}
+        return {"fig12": series_table(g + c)}
     if fig_id == "fig13":
-        return {"fig13": _wide(_fig13_curves(res))}
+        return {"fig13": series_table(_fig13_curves(res))}
     if fig_id == "fig14":
-        return {"fig14": _wide(_pair(res, "body.z", "z_m"))}
+        return {"fig14": series_table(_pair(res, "body.z", "z_m"))}
     if fig_id == "fig15":
-        return {"fig15": _wide(_pair(res, "body.roll", "roll_rad"))}
+        return {"fig15": series_table(_pair(res, "body.roll", "roll_rad"))}
     if fig_id == "fig16":
-        return {"fig16": _wide(_pair(res, "body.forward_velocity", "forward_velocity_m_s"))}
+        return {"fig16": series_table(_pair(res, "body.forward_velocity", "forward_velocity_m_s"))}
     if fig_id == "gust":
         i, ld = _gust_curves(res)
-        return {"gust": _wide(i + ld)}
+        return {"gust": series_table(i + ld)}
     if fig_id == "fig17":
         lin = res.linear
         pz = pd.DataFrame({"kind": ["pole"] * lin.poles.size + ["zero"] * lin.zeros.size,
@@ -439,15 +373,6 @@ FIGURES: dict[str, FigureSpec] = {f.id: f for f in (
 )}
 
 
-def save_figure(fig: Figure, out_dir: str | Path, stem: str, dpi: int = 120) -> list[Path]:
-    """Write ``stem.png`` and ``stem.svg``; returns their paths."""
-    out = Path(out_dir)
-    paths = [out / f"{stem}.png", out / f"{stem}.svg"]
-    fig.savefig(paths[0], dpi=dpi, metadata={"Software": "featherbond"})
-    fig.savefig(paths[1], metadata={"Date": None})
-    return paths
-
-
 __all__ = ["FIGURES", "Curve", "FigureSpec", "figure_tables", "plot_fig12", "plot_fig13",
            "plot_fig14", "plot_fig15", "plot_fig16", "plot_fig17", "plot_gust",
-           "plot_sensitivity", "save_figure"]
+           "plot_sensitivity"]
