@@ -3,12 +3,12 @@
 ::
 
     featherbond reproduce [--out DIR] [--feathers-per-wing N] [--only fig12 fig14 ...]
-                          [--set section.name=value ...] [--quick]
+                          [--set section.name=value ...] [--quick] [--single-file]
     featherbond simulate  [--feathers-per-wing N] [--t-end T] [--gust 25] [--out FILE.csv]
     featherbond linearize [--feathers-per-wing N] --out ss.npz [--mat ss.mat]
                           [--inputs NAME ...] [--outputs NAME ...]
     featherbond draw      SUBSYSTEM --out FILE.svg
-    featherbond sweep     SPEC.toml [--scheduler ADDRESS] [--out DIR]
+    featherbond sweep     SPEC.toml [--scheduler ADDRESS] [--out DIR] [--single-file]
     featherbond model     MODEL.toml [--equations] [--latex] [--t-end T] [--csv F]
                           [--linearize F.npz] [--draw F.svg] [--set NAME=VALUE ...]
 
@@ -131,7 +131,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
     command = "featherbond " + " ".join(args.argv) if getattr(args, "argv", None) else ""
     out = reproduce(setup, args.out, only=args.only, progress=_progress(args), log=log,
-                    command=command)
+                    command=command, single_file=args.single_file)
     print(_headline_text(out.headline))
     for note in out.results.notes():
         print(f"incomplete: {note}")
@@ -266,7 +266,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     df = collect(out, study, write=False)
     if len(df):
-        page = write_sweep_report(df, out, study.param_names, list(study.metrics), study.name)
+        command = "featherbond " + " ".join(args.argv) if getattr(args, "argv", None) else ""
+        page = write_sweep_report(df, out, study.param_names, list(study.metrics), study.name,
+                                  command=command, single_file=args.single_file)
         print(f"report: {page}")
     return 0
 
@@ -313,6 +315,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="short configuration for tests: 1.5 s, two sensitivity entries")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.add_argument("--quiet", "-q", action="store_true", help="no stage log on stderr")
+    r.add_argument("--single-file", action="store_true",
+                   help="inline the figures and data files into index.html (data URIs), so "
+                        "the page can be sent on its own")
     r.set_defaults(func=cmd_reproduce)
 
     s = sub.add_parser("simulate", help="simulate the vehicle under a 1-cosine gust",
@@ -395,6 +400,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="workers of the local cluster")
     w.add_argument("--retry-failed", action="store_true", help="rerun the failed cases too")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("--single-file", action="store_true",
+                   help="inline the figures and data files into report.html (data URIs)")
     w.set_defaults(func=cmd_sweep)
     return ap
 

@@ -119,6 +119,17 @@ def test_reproduce_from_the_cli_writes_the_report(tmp_path, capsys) -> None:
     assert "mitigation (%)" in printed and "report:" in printed
 
 
+def test_reproduce_single_file_inlines_the_figures_into_index_html(tmp_path) -> None:
+    out = tmp_path / "paper"
+    code = main(["reproduce", "--quick", "--out", str(out), "--only", "fig14",
+                 "--single-file", "--no-progress", "--quiet"])
+    assert code == 0
+    text = (out / "index.html").read_text(encoding="utf-8")
+    assert text.count('<img src="data:image/png;base64,') == 1
+    assert 'src="fig14.png"' not in text and 'href="headline.json"' not in text
+    assert "featherbond reproduce --quick" in text  # the command, in the header
+
+
 def test_reproduce_rejects_a_tuple_setting_from_the_cli(tmp_path, capsys) -> None:
     code = main(["reproduce", "--quick", "--out", str(tmp_path),
                  "--set", "paper.fig12_feathers=1"])
@@ -153,7 +164,9 @@ def test_sweep_runs_a_study_serially(tmp_path, capsys) -> None:
     assert main(["sweep", str(spec), "--scheduler", "serial", "--out", str(out),
                  "--no-progress"]) == 0
     assert (out / "results.parquet").is_file()
-    assert "results:" in capsys.readouterr().out
+    assert (out / "report.html").is_file() and (out / "peak.svg").is_file()
+    printed = capsys.readouterr().out
+    assert "results:" in printed and "report:" in printed
 
 
 def test_sweep_with_a_bad_spec_is_a_one_line_error(tmp_path, capsys) -> None:

@@ -1,33 +1,17 @@
-"""The report opens in a real browser and every figure decodes (headless Chromium).
-
-``index.html`` carries a small onload script that writes into the page (element
-``#img-check``) how many images it has and how many failed to decode
-(``naturalWidth == 0``); Chromium's ``--dump-dom`` prints the DOM after the load event.
-"""
+"""The reproduction's page passes the browser check (headless Chromium, see
+:mod:`chromium_check`), and the check is not vacuous: a missing image, a broken link and a
+script error are each caught."""
 
 from __future__ import annotations
 
-import re
 import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 
 from featherbond.report import ReproduceOutput, reproduce
+from featherbond.report.html import write_index
 from featherbond.studies.paper import PaperSetup
-
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-pytestmark = pytest.mark.skipif(
-    CHROMIUM is None,
-    reason="Chromium is not installed (apt-get install chromium): cannot check that the "
-           "report's images load in a browser")
-
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run",
-         "--disable-extensions", "--disable-dev-shm-usage", "--mute-audio",
-         "--virtual-time-budget=15000"]
 
 
 @pytest.fixture(scope="module")
@@ -37,38 +21,57 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> ReproduceOutput:
     return reproduce(setup, tmp_path_factory.mktemp("html"), progress=False)
 
 
-def _dump_dom(page: Path, profile: Path) -> str:
-    assert CHROMIUM is not None
-    cmd = [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", "--dump-dom", page.as_uri()]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180, check=False)
-    assert proc.returncode == 0, f"chromium failed ({proc.returncode}): {proc.stderr[-2000:]}"
-    return proc.stdout
-
-
-def _check(dom: str) -> dict[str, str]:
-    m = re.search(r'<p id="img-check"([^>]*)>([^<]*)</p>', dom)
-    assert m, "the page's image check did not run (no #img-check element in the DOM)"
-    attrs = dict(re.findall(r'(data-[a-z]+)="([^"]*)"', m.group(1)))
-    attrs["text"] = m.group(2)
-    return attrs
-
-
-def test_every_image_of_the_report_loads_in_headless_chromium(report: ReproduceOutput,
-                                                             tmp_path: Path) -> None:
-    dom = _dump_dom(report.index, tmp_path / "profile")
-    check = _check(dom)
-    assert check.get("data-ok") == "true", check
-    assert check["data-failed"] == "0"
-    assert int(check["data-total"]) == len(report.figures) == 8
-
-
-def test_a_missing_image_is_detected_by_the_same_check(report: ReproduceOutput,
-                                                      tmp_path: Path) -> None:
-    """The check is not vacuous: a copy of the report with one PNG removed fails it."""
+def _copy(report: ReproduceOutput, tmp_path: Path) -> Path:
     copy = tmp_path / "copy"
     shutil.copytree(report.out, copy)
+    return copy
+
+
+def test_reproduce_page_passes_the_browser_check(report: ReproduceOutput,
+                                                 browser_check) -> None:
+    check = browser_check(report.index)
+    assert check.image_check_ran, "the page's image check did not run"
+    assert check.images == len(report.figures) == 8
+    assert check.failed_images == [] and check.console == [], check
+    assert check.broken_links == [] and check.external == [], check
+    # every figure links its SVG and CSVs, the nav its sections, the footer the files
+    assert check.links >= 8 * 3 + 8
+
+
+def test_single_file_page_passes_the_browser_check_on_its_own(report: ReproduceOutput,
+                                                              tmp_path: Path,
+                                                              browser_check) -> None:
+    work = _copy(report, tmp_path)
+    page = write_index(report.results, work, report.headline, report.figures,
+                       report.timings, single_file=True)
+    alone = tmp_path / "mailed" / "report.html"
+    alone.parent.mkdir()
+    shutil.move(page, alone)  # nothing else next to it
+    check = browser_check(alone)
+    assert check.images == 8 and check.failed_images == [], check
+    assert check.console == [] and check.broken_links == [] and check.external == [], check
+
+
+def test_a_missing_image_is_caught_by_the_browser_check(report: ReproduceOutput,
+                                                        tmp_path: Path, browser_check) -> None:
+    copy = _copy(report, tmp_path)
     (copy / report.figures[0].png).unlink()
-    check = _check(_dump_dom(copy / "index.html", tmp_path / "profile"))
-    assert check.get("data-ok") == "false", check
-    assert check["data-failed"] == "1"
-    assert report.figures[0].png in check["text"]
+    check = browser_check(copy / "index.html")
+    assert check.failed_images == [report.figures[0].png]
+    assert report.figures[0].png in check.broken_links
+    assert not check.ok
+
+
+def test_a_broken_anchor_and_a_script_error_are_caught_by_the_browser_check(
+        report: ReproduceOutput, tmp_path: Path, browser_check) -> None:
+    copy = _copy(report, tmp_path)
+    page = copy / "index.html"
+    text = page.read_text(encoding="utf-8")
+    assert 'href="#sizes"' in text
+    text = text.replace('href="#sizes"', 'href="#nowhere"', 1)
+    text = text.replace("</body>", "<script>noSuchFunction();</script></body>")
+    page.write_text(text, encoding="utf-8")
+    check = browser_check(page)
+    assert check.broken_links == ["#nowhere"]
+    assert len(check.console) == 1 and "noSuchFunction" in check.console[0]
+    assert check.failed_images == [] and not check.ok

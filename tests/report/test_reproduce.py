@@ -10,14 +10,18 @@ import dataclasses
 import json
 import math
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from pagefacts import fingerprint, page_facts, table_rows
 
 from featherbond.bondgraph.errors import ParameterError
 from featherbond.report import SECTIONS, ReproduceOutput, reproduce
+from featherbond.report.html import build_page, write_index
+from featherbond.report.kit import HeadlineRow, ReportError, num, render
 from featherbond.studies.paper import (
     METRICS,
     PAPER,
@@ -27,6 +31,8 @@ from featherbond.studies.paper import (
     VehicleCache,
 )
 from featherbond.uav import Vehicle, VehicleParameters
+
+BEFORE = json.loads((Path(__file__).parent / "data" / "before_kit.json").read_text("utf-8"))
 
 REQUIRED_KEYS = {
     "z_no_gms_m": float, "z_gms_m": float, "mitigation_pct": float, "roll_no_gms_rad": float,
@@ -222,6 +228,64 @@ def test_index_images_are_relative_paths_that_exist(report: ReproduceOutput) -> 
     for s in srcs:
         assert not Path(s).is_absolute() and "://" not in s
         assert (report.out / s).is_file()
+
+
+def _norm(x: str) -> str:
+    return " ".join(x.split())
+
+
+def test_page_keeps_every_number_figure_and_link_of_the_page_before_the_kit(
+        report: ReproduceOutput, headline: dict) -> None:
+    """Against the facts of the f-string page of the same quick run (tests/report/data)."""
+    before = BEFORE["reproduce"]
+    if fingerprint(headline) != before["headline"]:
+        pytest.skip("the quick run's numbers are no longer those the f-string page was "
+                    "captured with (tests/report/data/before_kit.json): the before/after "
+                    "comparison of the report kit does not apply to them")
+    now = page_facts(report.index.read_text(encoding="utf-8"))
+    for key, values in before["facts"].items():
+        missing = set(values) - set(now.get(key, []))
+        assert not missing, (key, sorted(missing))
+
+
+def test_headline_table_shows_the_numbers_of_headline_json(report: ReproduceOutput,
+                                                           headline: dict) -> None:
+    rows = {r[0]: r for r in table_rows(report.index.read_text(encoding="utf-8"), "headline")}
+    for quantity, key in (("z displacement without GMS (m)", "z_no_gms_m"),
+                          ("z displacement with GMS (m)", "z_gms_m"),
+                          ("gust mitigation (%)", "mitigation_pct"),
+                          ("roll angle without GMS (rad)", "roll_no_gms_rad"),
+                          ("roll angle with GMS (rad)", "roll_gms_rad"),
+                          ("model order", "order")):
+        assert rows[quantity][1] == _norm(num(PAPER[key])), quantity
+        assert rows[quantity][2] == _norm(num(headline[key])), quantity
+    assert rows["A matrix"][2] == "×".join(map(str, headline["A_shape"]))
+
+
+def test_page_content_is_data_rows_paragraphs_and_figures(report: ReproduceOutput) -> None:
+    page = build_page(report.results, report.headline, report.figures, report.timings)
+    assert page.headline and all(isinstance(r, HeadlineRow) for r in page.headline)
+    assert [f.id for f in page.figures] == list(SECTIONS)
+    assert all(f.caption for f in page.figures)
+    assert len(page.differences) == 6 and len(page.assumptions) == 2
+    page.headline = page.headline[:2]
+    page.differences = ["one paragraph"]
+    text = render("reproduce.html", page, report.out)
+    assert [r[0] for r in table_rows(text, "headline")] == [
+        "z displacement without GMS (m)", "z displacement with GMS (m)"]
+    assert "<li>one paragraph</li>" in text
+
+
+def test_a_missing_figure_fails_the_page_naming_it_and_keeps_the_old_page(
+        report: ReproduceOutput, tmp_path: Path) -> None:
+    copy = tmp_path / "copy"
+    shutil.copytree(report.out, copy)
+    old = (copy / "index.html").read_bytes()
+    (copy / "fig14.png").unlink()
+    with pytest.raises(ReportError, match=r"figure 'fig14'.*fig14\.png"):
+        write_index(report.results, copy, report.headline, report.figures, report.timings)
+    assert (copy / "index.html").read_bytes() == old
+    assert not list(copy.glob(".index.html.*"))
 
 
 # -- robustness ---------------------------------------------------------------------------

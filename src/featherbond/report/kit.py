@@ -85,9 +85,11 @@ class Span:
     href: str = ""
 
 
-_INLINE = re.compile(r"\*\*(?P<b>.+?)\*\*|\*(?P<i>[^*\s][^*]*?)\*|`(?P<code>[^`]+)`"
-                     r"|_\{(?P<sub>[^}]*)\}|\^\{(?P<sup>[^}]*)\}"
-                     r"|\[(?P<a>[^\]]+)\]\((?P<href>[^)\s]+)\)")
+_INLINE = re.compile(r"\*\*(?P<bold>.+?)\*\*|\*(?P<italic>[^*\s][^*]*?)\*|`(?P<mono>[^`]+)`"
+                     r"|_\{(?P<lower>[^}]*)\}|\^\{(?P<upper>[^}]*)\}"
+                     r"|\[(?P<link>[^\]]+)\]\((?P<href>[^)\s]+)\)")
+_KINDS = {"bold": "b", "italic": "i", "mono": "code", "lower": "sub", "upper": "sup",
+          "link": "a"}
 
 
 def spans(text: str) -> list[Span]:
@@ -99,8 +101,8 @@ def spans(text: str) -> list[Span]:
     for m in _INLINE.finditer(text):
         if m.start() > pos:
             out.append(Span("text", text[pos:m.start()]))
-        kind = next(k for k in ("b", "i", "code", "sub", "sup", "a") if m.group(k) is not None)
-        out.append(Span(kind, m.group(kind), m.group("href") or ""))
+        group = next(g for g in _KINDS if m.group(g) is not None)
+        out.append(Span(_KINDS[group], m.group(group), m.group("href") or ""))
         pos = m.end()
     if pos < len(text):
         out.append(Span("text", text[pos:]))
@@ -289,6 +291,13 @@ class Assets:
         if name.endswith(".csv"):
             mime = "text/csv"
         return f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
+
+    def link(self, href: str) -> str:
+        """A link target: ``#id`` and absolute URLs as they are, a file through
+        :meth:`__call__` (checked, and inlined on a single-file page)."""
+        if href.startswith("#") or re.match(r"^[a-z][a-z0-9+.-]*:", href):
+            return href
+        return self(href)
 
 
 def environment(search_path: Sequence[str | Path] = ()) -> jinja2.Environment:
