@@ -268,7 +268,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if len(df):
         command = "featherbond " + " ".join(args.argv) if getattr(args, "argv", None) else ""
         page = write_sweep_report(df, out, study.param_names, list(study.metrics), study.name,
-                                  command=command, single_file=args.single_file)
+                                  command=command, single_file=args.single_file,
+                                  timings={"run": summary.run_s, "total": summary.wall_s})
         print(f"report: {page}")
     return 0
 

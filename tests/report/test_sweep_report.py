@@ -106,3 +106,13 @@ def test_single_file_sweep_page_passes_the_browser_check_alone(df: pd.DataFrame,
     check = browser_check(alone)
     assert check.images == 2 and check.failed_images == [], check
     assert check.console == [] and check.broken_links == [] and check.external == [], check
+
+
+def test_sweep_header_shows_the_command_and_total_time(df: pd.DataFrame,
+                                                      tmp_path: Path) -> None:
+    page = write_sweep_report(df, tmp_path, PARAMS, METRICS, "feathers",
+                              command="featherbond sweep feathers.toml",
+                              timings={"run": 10.0, "total": 12.5})
+    header = page.read_text(encoding="utf-8").split("</header>")[0]
+    assert "total 12.5 s" in header and "<code>featherbond sweep feathers.toml</code>" in header
+    assert "6 cases" in header and "varied: feathers_per_wing, gust_amplitude" in header

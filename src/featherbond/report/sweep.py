@@ -3,6 +3,7 @@ the failed cases (template ``sweep.html`` over ``base.html``, data :class:`Sweep
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -89,7 +90,7 @@ def plot_metric(df: Any, x: str, y: str, hue: str | None = None) -> Figure:
 
 
 def build_page(df: Any, out: Path, params: list[str], metrics: list[str], title: str,
-               command: str = "") -> SweepPage:
+               command: str = "", timings: Mapping[str, float] | None = None) -> SweepPage:
     """Plot each numeric metric into ``out`` and return the page's data object."""
     mnames = [m for m in metrics if m in df]
     varied = [p for p in params if p in df and df[p].nunique() > 1]
@@ -100,7 +101,8 @@ def build_page(df: Any, out: Path, params: list[str], metrics: list[str], title:
                      provenance=Provenance.now(command=command,
                                                facts=[f"{len(df)} cases",
                                                       "varied: " + (", ".join(varied) or
-                                                                    "nothing")]),
+                                                                    "nothing")],
+                                               timings=dict(timings or {})),
                      summary=[f"{len(df)} cases; {n_ok} ok, {len(df) - n_ok} failed."])
     metric = next((m for m in ("load_mitigation_pct", "mitigation_pct") if m in mnames), None)
     if x == "feathers_per_wing" and metric is not None:
@@ -140,7 +142,8 @@ def build_page(df: Any, out: Path, params: list[str], metrics: list[str], title:
 
 def write_sweep_report(df: Any, out: str | Path, params: list[str], metrics: list[str],
                        title: str = "sweep", command: str = "",
-                       single_file: bool = False) -> Path:
+                       single_file: bool = False,
+                       timings: Mapping[str, float] | None = None) -> Path:
     """Write ``out/report.html`` with a plot per metric (PNG, SVG and the CSV of its
     lines) and, when the table varies the number of feathers per wing, the best number for
     each gust amplitude.
@@ -158,6 +161,8 @@ def write_sweep_report(df: Any, out: str | Path, params: list[str], metrics: lis
         The command line, shown in the header.
     single_file : bool
         Inline the figures and linked files as data URIs.
+    timings : mapping, optional
+        Stage times in seconds (``total`` is shown in the header).
 
     Raises
     ------
@@ -166,7 +171,7 @@ def write_sweep_report(df: Any, out: str | Path, params: list[str], metrics: lis
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    page = build_page(df, out, params, metrics, title, command)
+    page = build_page(df, out, params, metrics, title, command, timings)
     return render_page(TEMPLATE, page, out / "report.html", single_file=single_file)
 
 
