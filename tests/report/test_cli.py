@@ -130,6 +130,20 @@ def test_reproduce_single_file_inlines_the_figures_into_index_html(tmp_path) -> 
     assert "featherbond reproduce --quick" in text  # the command, in the header
 
 
+def test_a_failing_template_is_a_one_line_error_naming_it(tmp_path, capsys,
+                                                         monkeypatch) -> None:
+    import featherbond.report.html as page
+
+    monkeypatch.setattr(page, "TEMPLATE", "no_such_page.html")
+    out = tmp_path / "paper"
+    code = main(["reproduce", "--quick", "--out", str(out), "--only", "fig14",
+                 "--no-progress", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "no_such_page.html" in err
+    assert not (out / "index.html").exists()
+
+
 def test_reproduce_rejects_a_tuple_setting_from_the_cli(tmp_path, capsys) -> None:
     code = main(["reproduce", "--quick", "--out", str(tmp_path),
                  "--set", "paper.fig12_feathers=1"])

@@ -44,10 +44,6 @@ FIGURE_SCENARIOS = {"fig12": ("fig12",), "fig13": ("free", "gust_gms"),
                     "fig17": (), "sensitivity": ()}
 WIDE = ("fig17", "sensitivity")
 
-#: Backwards-compatible name of a figure's files (a card without caption).
-FigureOutput = FigureCard
-
-
 @dataclass
 class ReproducePage(Page):
     """Everything ``reproduce.html`` shows (all of it data: rows, paragraphs, tables)."""
@@ -244,6 +240,6 @@ def write_index(res: PaperResults, out_dir: str | Path, headline: Mapping[str, A
     return render_page(TEMPLATE, page, Path(out_dir) / "index.html", single_file=single_file)
 
 
-__all__ = ["FIGURE_SCENARIOS", "FigureOutput", "ReproducePage", "assumption_tables",
+__all__ = ["FIGURE_SCENARIOS", "ReproducePage", "assumption_tables",
            "build_page", "figure_cards", "sensitivity_table", "sizes_table", "status_rows",
            "timings_table", "write_index"]

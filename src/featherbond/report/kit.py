@@ -38,7 +38,7 @@ import mimetypes
 import os
 import re
 import tempfile
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -396,12 +396,7 @@ def nav(*pairs: tuple[str, str]) -> list[NavLink]:
     return [NavLink(f"#{i}", label) for i, label in pairs]
 
 
-def cells(values: Iterable[Any], fmt: Callable[[Any], str] = num) -> list[Cell | str]:
-    """A row of formatted values."""
-    return [fmt(v) for v in values]
-
-
 __all__ = ["DASH", "Assets", "Badge", "Cell", "FigureCard", "HeadlineRow", "NavLink", "Page",
-           "Provenance", "ReportError", "Rich", "Span", "StatusRow", "Table", "cells",
+           "Provenance", "ReportError", "Rich", "Span", "StatusRow", "Table",
            "environment", "nav", "num", "pct", "render", "render_page", "spans",
            "write_atomic"]
