@@ -133,9 +133,9 @@ def test_a_template_syntax_error_names_the_template_and_keeps_the_old_page(
 
 
 def test_an_undefined_value_in_a_template_names_the_template(tmp_path: Path) -> None:
-    tpl = _templates(tmp_path, typo_html='{% extends "base.html" %}{% block content %}'
-                                         '{{ page.no_such_field }}{% endblock %}')
-    with pytest.raises(ReportError, match=r"typo\.html.*no_such_field"):
+    tpl = _templates(tmp_path, typo_html='{% extends "base.html" %}{% block content %}\n'
+                                         '\n{{ page.no_such_field }}{% endblock %}')
+    with pytest.raises(ReportError, match=r"'typo\.html', line 3.*no_such_field"):
         render_page("typo.html", Page(title="t", heading="h"), tmp_path / "p.html",
                     search_path=[tpl])
     assert not (tmp_path / "p.html").exists()

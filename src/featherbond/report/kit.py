@@ -344,8 +344,21 @@ def render(template: str, page: Page, root: str | Path = ".", *, single_file: bo
         raise ReportError(f"template {exc.name or template!r}, line {exc.lineno}: {exc.message}",
                           template=exc.name or template) from None
     except jinja2.TemplateError as exc:
-        raise ReportError(f"template {template!r} failed: {type(exc).__name__}: {exc}",
-                          template=template) from None
+        where = _template_line(exc)
+        raise ReportError(f"template {where or repr(template)} failed: "
+                          f"{type(exc).__name__}: {exc}", template=template) from None
+
+
+def _template_line(exc: BaseException) -> str:
+    """``'name.html', line N`` of the innermost template frame of a rendering error."""
+    found = ""
+    tb = exc.__traceback__
+    while tb is not None:
+        name = tb.tb_frame.f_code.co_filename
+        if name.endswith(".html"):
+            found = f"{Path(name).name!r}, line {tb.tb_lineno}"
+        tb = tb.tb_next
+    return found
 
 
 def write_atomic(path: str | Path, data: str | bytes) -> Path:
