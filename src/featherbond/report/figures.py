@@ -33,10 +33,6 @@ from .plotkit import (
     style,
 )
 
-#: Back-compatible name of :class:`~featherbond.report.plotkit.Series`.
-Curve = Series
-C_FEATHERS = C_SERIES
-
 
 def _shade_gust(ax: Axes, res: PaperResults) -> None:
     s = res.setup
@@ -56,7 +52,7 @@ def _fig12_curves(res: PaperResults) -> tuple[list[Series], list[Series]]:
     s, run = res.setup, res.runs["fig12"]
     gusts, currents = [], []
     for k, (i, amp) in enumerate(zip(s.fig12_feathers, s.fig12_amplitudes, strict=True)):
-        col = C_FEATHERS[k % len(C_FEATHERS)]
+        col = C_SERIES[k % len(C_SERIES)]
         f = f"wing_{s.gust_side}.f{i}"
         gusts.append(_curve(run, f"{f}.gust", f"feather {i}: {amp:g} m/s",
                             f"feather{i}_gust_m_s", col))
@@ -373,6 +369,6 @@ FIGURES: dict[str, FigureSpec] = {f.id: f for f in (
 )}
 
 
-__all__ = ["FIGURES", "Curve", "FigureSpec", "figure_tables", "plot_fig12", "plot_fig13",
+__all__ = ["FIGURES", "FigureSpec", "figure_tables", "plot_fig12", "plot_fig13",
            "plot_fig14", "plot_fig15", "plot_fig16", "plot_fig17", "plot_gust",
            "plot_sensitivity"]
