@@ -1,18 +1,20 @@
 """The feather's linearization against a hand derivation of its bond graph.
 
-The feather (``featherbond.uav.feather``) is linearized alone, at rest, with its vent
-loaded by an effort source (the wing's load, zero here). The 8x8 ``A`` matrix is written
-below by hand from the bond graph and the laws of the module docstring:
+The feather (``featherbond.uav.feather``) is linearized alone, at rest on a still wing,
+its flap seeing the flight speed ``V`` as chordwise air (``feather_harness``), so that its
+air damping is the flat-plate law linearised there, ``c_f = k_f V``. The 8x8 ``A`` matrix
+is written below by hand from the bond graph and the laws of the module docstring:
 
-* ``1_flap`` (flap velocity ``v_f = p_f/m_f``): gust damper ``c_f (w - v_f)``, coil
-  suspension ``-k_c q_c``, linkage spring through TF n_l ``-n_l k_s q_s``, the linkage
-  force ``+n_l F_link`` and the voice coil's force through GY Bl ``+Bl i``;
+* ``1_flap`` (flap velocity ``v_f = p_f/m``, ``m = m_f + m_vc``): air ``c_f (w - v_f)``,
+  coil suspension ``-k_c q_c``, linkage spring through TF n_l ``-n_l k_s q_s``, the
+  linkage force ``+n_l F_link`` and the voice coil's force through GY Bl ``+Bl i``;
 * ``0_spring``: ``q_s' = n_l v_f - v_s`` (linkage side minus stack side);
 * ``1_stack`` (``v_s = p_s/m_p``): ``k_s q_s - k_p q_p - n_p e_pzt``, ``e_pzt = q_e/C_p``;
 * ``0_pzt``: ``q_e' = n_p v_s - e_pzt/R_p``;
-* ``1_coil`` (``i = lambda/L_c``): ``lambda' = R_a (i_cmd + K x - i) - Bl v_f`` (current
-  source with shunt R_a, back-emf through the gyrator);
-* the sensor and the coil spring both integrate the flap velocity: ``x' = q_c' = v_f``.
+* ``1_coil`` (``i = lambda/L``): ``lambda' = V - R_vc i - Bl v_f`` with the amplifier's
+  current loop ``V = k_amp (i_cmd + K x_est - i)`` (inside its limits) and the PZT
+  estimate ``x_est = (q_e + xi/R_p)/n_p (k_s + k_p)/(k_s n_l)``;
+* the controller's charge integrator: ``xi' = e_pzt``.
 """
 
 from __future__ import annotations
@@ -20,45 +22,46 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from featherbond.bondgraph import MSe, compile_model, derive, linearize
-from featherbond.uav import VehicleParameters, feather, feather_coefficients
+import featherbond.bondgraph as fb
+from featherbond.bondgraph import compile_model, derive, linearize
+from featherbond.uav import VehicleParameters, feather_coefficients
+from featherbond.uav.harness import feather_harness
 
 PER_WING = 8
 STATES = {  # our state name -> the paper's symbol (docs/uav/paper-equations.md)
     "p_I_flap": "p2", "q_coil_spring": "q1", "q_spring": "q2", "p_I_stack": "p3",
-    "q_pzt_spring": "q3", "q_pzt_cap": "q4", "p_coil_L": "p1", "x_x_sense": "q5",
+    "q_pzt_spring": "q3", "q_pzt_cap": "q4", "p_coil_L": "p1", "x_xi": "q5",
 }
 
 
 def _feather_alone(p: VehicleParameters):
-    g = feather(p, PER_WING)
-    g.input("F_wing", 0.0, unit="N")
-    g.add(MSe("wing_load", input="F_wing"))
-    g.connect("wing_load", "vent")
-    return linearize(compile_model(derive(g)))
+    return linearize(compile_model(derive(feather_harness(p, PER_WING))))
 
 
 def _hand(p: VehicleParameters, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
     """A and the gust column of B, by hand, in the order ``names``."""
     co = feather_coefficients(p, PER_WING)
-    m_f, m_p = p["feather.flap_mass"], p["feather.pzt_mass"]
+    m = p["feather.flap_mass"] + p["feather.coil_moving_mass"]
+    m_p = p["feather.pzt_mass"]
     k_c, k_s, k_p = (p["feather.coil_stiffness"], p["feather.spring_stiffness"],
                      p["feather.pzt_stiffness"])
     n_l, n_p = p["feather.linkage_ratio"], p["feather.pzt_coupling"]
     C_p, R_p = p["feather.pzt_capacitance"], p["feather.pzt_resistance"]
-    L_c, Bl, R_a = (p["feather.coil_inductance"], p["feather.coil_force_constant"],
-                    p["feather.amplifier_resistance"])
-    c_f = co["c_f"]
+    L, Bl, R_vc = (p["feather.coil_inductance"], p["feather.coil_force_constant"],
+                   p["feather.coil_resistance"])
+    k_amp = p["feather.amplifier_gain"]
+    c_f = co["k_f"] * p["flight.speed"]
     K = p["feather.controller_assist"] * k_c / Bl
+    g_s = (k_s + k_p) / (k_s * n_l)
     i = {n: k for k, n in enumerate(names)}
-    pf, qc, qs, ps, qp, qe, lam, xs = (i[n] for n in STATES)
+    pf, qc, qs, ps, qp, qe, lam, xi = (i[n] for n in STATES)
     A = np.zeros((8, 8))
-    A[pf, pf] = -c_f / m_f
+    A[pf, pf] = -c_f / m
     A[pf, qc] = -k_c
     A[pf, qs] = -n_l * k_s
-    A[pf, lam] = Bl / L_c
-    A[qc, pf] = 1 / m_f
-    A[qs, pf] = n_l / m_f
+    A[pf, lam] = Bl / L
+    A[qc, pf] = 1 / m
+    A[qs, pf] = n_l / m
     A[qs, ps] = -1 / m_p
     A[ps, qs] = k_s
     A[ps, qp] = -k_p
@@ -66,10 +69,11 @@ def _hand(p: VehicleParameters, names: list[str]) -> tuple[np.ndarray, np.ndarra
     A[qp, ps] = 1 / m_p
     A[qe, ps] = n_p / m_p
     A[qe, qe] = -1 / (R_p * C_p)
-    A[lam, pf] = -Bl / m_f
-    A[lam, lam] = -R_a / L_c
-    A[lam, xs] = R_a * K
-    A[xs, pf] = 1 / m_f
+    A[lam, pf] = -Bl / m
+    A[lam, lam] = -(k_amp + R_vc) / L
+    A[lam, qe] = k_amp * K * g_s / n_p
+    A[lam, xi] = k_amp * K * g_s / (n_p * R_p)
+    A[xi, qe] = 1 / C_p
     b_gust = np.zeros(8)
     b_gust[pf] = c_f
     return A, b_gust
@@ -111,14 +115,43 @@ def test_feather_B_gust_column_equals_hand_derivation(lin, params):
     np.testing.assert_allclose(lin.B[:, col], b_hand, rtol=1e-9, atol=0.0)
 
 
-def test_feather_sensor_row_equals_coil_spring_row(lin):
-    """The displacement sensor (the paper's q5) integrates the flap velocity exactly as
-    the coil suspension (q1) does: identical rows, so x - q_c is conserved."""
-    names = _local(lin.states)
-    xs, qc = names.index("x_x_sense"), names.index("q_coil_spring")
-    np.testing.assert_array_equal(lin.A[xs], lin.A[qc])
-    np.testing.assert_array_equal(lin.B[xs], lin.B[qc])
-    assert np.any(lin.A[xs] != 0)
+def test_pzt_estimate_equals_flap_deflection_at_rest_under_a_steady_gust(params):
+    """Charge conservation in the PZT branch makes the controller's estimate exact at
+    equilibrium: under a steady gust the estimate equals the flap's true deflection."""
+    m = compile_model(derive(feather_harness(params, PER_WING)))
+    r = fb.simulate(m, (0.0, 20.0), inputs={"gust": 3.0}, n_out=11, rtol=1e-10,
+                    atol=np.where(np.array([n.endswith("pzt_cap") for n in m.states]),
+                                  1e-18, 1e-12))
+    assert r.success, r.message
+    defl = r["deflection"][-1]
+    assert abs(defl) > 1e-4
+    y = m.system
+    est = r["x_est"][-1] if "x_est" in r.output_names else None
+    if est is None:  # x_est is a signal: evaluate it from the states
+        x = r.y[:, -1]
+        g = (params["feather.spring_stiffness"] + params["feather.pzt_stiffness"]) / (
+            params["feather.spring_stiffness"] * params["feather.linkage_ratio"])
+        q_e, xi = x[y.states.index("q_pzt_cap")], x[y.states.index("x_xi")]
+        est = (q_e + xi / params["feather.pzt_resistance"]) / params["feather.pzt_coupling"] * g
+    assert est == pytest.approx(defl, rel=1e-6)
+
+
+def test_coil_power_is_bounded_by_the_amplifier_limits(params):
+    """A large current command saturates the amplifier: |V| <= V_max, and the electrical
+    power never exceeds V_max times the largest current reached."""
+    m = compile_model(derive(feather_harness(params, PER_WING)))
+    r = fb.simulate(m, (0.0, 0.2), inputs={"i_cmd": "if_else(t > 0.05, 10.0, 0.0)"},
+                    n_out=401, rtol=1e-8, atol=1e-12)
+    assert r.success, r.message
+    v_max = params["feather.amplifier_voltage_limit"]
+    assert np.max(np.abs(r["drive_voltage"])) <= v_max * (1 + 1e-9)
+    assert np.max(r["saturated"]) >= 1
+    i_max = params["feather.amplifier_current_limit"]
+    # the current loop's proportional gain leaves the current just under its limit
+    k_amp, r_vc = params["feather.amplifier_gain"], params["feather.coil_resistance"]
+    assert np.max(np.abs(r["coil_current"])) <= i_max
+    assert np.max(np.abs(r["coil_current"])) >= 0.95 * i_max * k_amp / (k_amp + r_vc)
+    assert np.max(r["coil_power"]) <= v_max * np.max(np.abs(r["coil_current"])) * (1 + 1e-9)
 
 
 def test_feather_at_rest_has_two_origin_poles_and_is_otherwise_stable(lin):
@@ -127,4 +160,3 @@ def test_feather_at_rest_has_two_origin_poles_and_is_otherwise_stable(lin):
     at_origin = np.abs(ev) < 1e-12 * scale
     assert at_origin.sum() == 2
     assert np.all(ev[~at_origin].real < 0)
-    assert np.linalg.matrix_rank(lin.A) == 6

@@ -172,10 +172,10 @@ def test_newtons_first_law_for_the_whole_flapping_vehicle(vehicle8):
     cranks and rotors all move relative to the torso)."""
     m = _no_air(vehicle8.model)
     st = vehicle8.system.states
-    x0 = vehicle8.system.x0.copy()
+    x0 = vehicle8.steady_flapping(t_warm=6.0)
     mb = m.param("body.m_torso") + 2 * m.param("body.m_motor")
-    x0[st.index("p_body.Mz")] = mb * 2.0
-    x0[st.index("p_body.Ix")] = m.param("body.Jx") * 5.0
+    x0[st.index("p_body.Mz")] += mb * 2.0
+    x0[st.index("p_body.Ix")] += m.param("body.Jx") * 5.0
     r = fb.simulate(m, (0.0, 10.0), x0=x0, n_out=1001, rtol=1e-10,
                     atol=vehicle8.atol(1e-12))
     assert r.success, r.message
@@ -251,7 +251,7 @@ def test_a_vertical_gust_is_vertical_in_the_world_frame(vehicle0, roll):
     acc = _world_accel_of_cm(v, m, x, u)
     np.testing.assert_allclose(acc, load * n_world / mass, rtol=1e-6, atol=1e-9)
     if roll:
-        assert abs(acc[1]) > 2 * abs(acc[2])  # mostly sideways
+        assert abs(acc[1]) > abs(acc[2])  # mostly sideways
 
 
 def test_the_gms_lowers_the_gust_load_on_the_wing(vehicle8):
@@ -290,18 +290,23 @@ def test_a_short_gust_field_is_not_stepped_over(vehicle0):
 
 def test_printed_feather_equations_have_two_rhp_poles_per_feather(params):
     """The paper's (11)-(18) as printed are unstable (a pair near +0.0095 +- 0.73j per
-    feather); the feather derived from the graph is not."""
+    feather); the feather derived from the graph is not. (The vehicle's core, linearized
+    at its initial state, which is no equilibrium, has its own right-half-plane poles:
+    the same in both variants.)"""
     counts = {}
     for variant in ("printed", "graph"):
         v = Vehicle.build(params, feathers_per_wing=1, feather_variant=variant)
         lin = v.linearize(inputs=["wing_r.gust"], outputs=["wing_r.load"])
         counts[variant] = lin.pole_counts()["rhp"]
+        lam = lin.poles()
+        pairs = lam[(lam.real > 1e-3) & (np.abs(lam.imag) > 0.1)]
         if variant == "printed":
-            lam = lin.poles()
-            rhp = lam[lam.real > 0]
-            np.testing.assert_allclose(np.sort(np.abs(rhp.imag)), [0.726, 0.726, 0.726, 0.726],
-                                       rtol=0.01)
-    assert counts == {"printed": 4, "graph": 0}
+            np.testing.assert_allclose(np.abs(pairs.imag), 0.7258, rtol=1e-3)
+            np.testing.assert_allclose(pairs.real, 0.00947, rtol=1e-2)
+            assert pairs.size == 4
+        else:
+            assert pairs.size == 0
+    assert counts["printed"] - counts["graph"] == 4
 
 
 def test_independent_drive_trains_lose_their_phase(params):

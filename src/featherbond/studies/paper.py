@@ -23,8 +23,10 @@ Scenarios
 ``heave_no_gms``  the same, vents shut
 
 The gust's length is not in the paper: it is the ONE calibrated quantity, found so that
-the peak z deviation without GMS equals the paper's 16.5 m (Fig. 14); every other number
-is a prediction.
+the peak z deviation without GMS under the vertical gust over the whole span (the pure
+heave, Fig. 14) equals the paper's 16.5 m; every other number is a prediction. The roll
+of Fig. 15 needs asymmetry: it comes from the same gust with its front swept so that it
+reaches the right wing first (``gust_*``).
 
 Examples
 --------
@@ -100,11 +102,13 @@ METRICS: dict[str, str] = {
 SCENARIOS: dict[str, str] = {
     "free_gms": "undisturbed steady flapping with the GMS",
     "free_no_gms": "undisturbed steady flapping, vents shut",
-    "gust_gms": "gust on the right side (the right wing), with the GMS",
-    "gust_no_gms": "gust on the right side (the right wing), vents shut (without GMS)",
+    "gust_gms": "the vertical gust, its front reaching the right wing first (Fig. 15), "
+                "with the GMS",
+    "gust_no_gms": "the same swept gust, vents shut (without GMS)",
     "fig12": "gusts at feathers 1-3 of the right wing only (Fig. 12)",
-    "heave_gms": "the gust over the whole span (pure heave), with the GMS",
-    "heave_no_gms": "the gust over the whole span (pure heave), vents shut",
+    "heave_gms": "the vertical gust over the whole span at once (pure heave, Fig. 14), "
+                 "with the GMS",
+    "heave_no_gms": "the same, vents shut (without GMS; the calibration's scenario)",
 }
 #: each scenario's undisturbed reference (deviations are measured from it)
 REFERENCE: dict[str, str] = {"gust_gms": "free_gms", "gust_no_gms": "free_no_gms",
@@ -131,10 +135,18 @@ SETUP_REASONS: dict[str, str] = {
     "gust_hold": "The paper gives no time profile. The MIL-F-8785C 1-cosine is the standard "
                  "discrete gust; the full pulse (back to zero, hold = False) is used so the "
                  "gust is an event that ends, not a new steady wind.",
-    "gust_side": "The gust field covers the right side of the vehicle (world y < 0, a "
-                 "spanwise edge 1 cm wide at the vehicle's plane of symmetry): Fig. 17 names "
-                 "'the gust speed on the right wing', and a symmetric gust could not produce "
+    "gust_side": "The wing the gust reaches first (right): Fig. 17 names 'the gust speed on "
+                 "the right wing', and a gust meeting both wings at once could not produce "
                  "the roll of Fig. 15.",
+    "gust_front": "'swept' (default): a vertical gust over the whole span whose front is "
+                  "swept (gust_sweep_deg), so it reaches the right wing first and then both: "
+                  "the roll of Fig. 15 with the heave of Fig. 14. 'side': the field covers "
+                  "only the gust side's half-space (world y < 0 for the right), a gust on "
+                  "one wing only; flown for seconds it keeps rolling the vehicle (whichever "
+                  "wing is in it is pushed up).",
+    "gust_sweep_deg": "The swept front's angle to the span (45 deg: its spanwise trace speed "
+                      "equals the flight speed; the right wing's aerodynamic centre meets it "
+                      "0.23 s before the left's).",
     "airspeed": "The speed at which the frozen gust profile is laid out in space (the "
                 "vehicle's flight speed); None takes the vehicle file's flight.speed "
                 "(itself an assumption: 5 m/s).",
@@ -191,6 +203,8 @@ class PaperSetup:
     gust_t_start: float = 0.5
     gust_hold: bool = False
     gust_side: str = "r"
+    gust_front: str = "swept"
+    gust_sweep_deg: float = 45.0
     airspeed: float | None = None
     duration: float = 8.0
     feathers_per_wing: int = 8
@@ -244,6 +258,10 @@ class PaperSetup:
             raise bad("gust_t_start", f"must be in [0, duration = {self.duration:g})")
         if self.gust_side not in ("l", "r"):
             raise bad("gust_side", "must be 'l' or 'r'")
+        if self.gust_front not in ("swept", "side"):
+            raise bad("gust_front", "must be 'swept' or 'side'")
+        if not (math.isfinite(self.gust_sweep_deg) and abs(self.gust_sweep_deg) < 90):
+            raise bad("gust_sweep_deg", "must be within (-90, 90) degrees")
         if self.gravity not in GRAVITY_MODES:
             raise bad("gravity", f"must be one of {', '.join(GRAVITY_MODES)}")
         if self.damping_at not in ("rotor", "intermediate", "gear_output"):
@@ -301,14 +319,18 @@ class PaperSetup:
                                   t_start=self.gust_t_start, hold=self.gust_hold)
 
     def field(self, params: VehicleParameters, amplitude: float | None = None,
-              length_m: float | None = None, span: str = "side") -> GustField:
-        """The gust as a world-frame field: over the gust side (``span="side"``) or the whole
-        span (``"all"``)."""
+              length_m: float | None = None, span: str = "front") -> GustField:
+        """The gust as a world-frame field: the scenario's front (``span="front"``: swept
+        over the whole span, or the gust side only, as ``gust_front`` says) or the whole
+        span at once (``"all"``, the pure heave)."""
         g = self.gust(params, amplitude, length_m)
-        bounds: dict[str, float] = {}
-        if span == "side":
-            bounds = {"y_max": 0.0} if self.gust_side == "r" else {"y_min": 0.0}
-        return GustField(g, speed=self.gust_airspeed(params), **bounds)
+        kw: dict[str, float] = {}
+        if span == "front" and self.gust_front == "side":
+            kw = {"y_max": 0.0} if self.gust_side == "r" else {"y_min": 0.0}
+        elif span == "front":
+            kw = {"sweep_deg": self.gust_sweep_deg if self.gust_side == "r"
+                  else -self.gust_sweep_deg}
+        return GustField(g, speed=self.gust_airspeed(params), **kw)
 
     def gust_airspeed(self, params: VehicleParameters) -> float:
         return float(params["flight.speed"] if self.airspeed is None else self.airspeed)
@@ -495,7 +517,20 @@ class ScenarioRun:
         y = y[np.isfinite(y)]
         return float(np.max(np.abs(y))) if y.size else float("nan")
 
-    def turning_peak(t: np.ndarray, y: np.ndarray, tol: float = 1e-3,
+    def turning_peak(self, name: str) -> dict[str, Any]:
+        """The largest ``|name|`` where the curve turns or settles (see :func:`turning_peak`)."""
+        t, y = self.series(name)
+        return turning_peak(t, y)
+
+    def status_dict(self) -> dict[str, Any]:
+        return {"status": self.status, "status_text": self.status_text,
+                "message": self.message, "t_stop": self.t_stop, "t_end": self.t_end,
+                "n_points": int(self.result.t.size), "complete": self.complete,
+                "feathers_per_wing": self.feathers_per_wing, "wall_s": self.wall_s,
+                "description": self.description}
+
+
+def turning_peak(t: np.ndarray, y: np.ndarray, tol: float = 1e-3,
                  settle: float = 0.03) -> dict[str, Any]:
     """The peak of ``|y|``, only where the curve turns or has settled.
 
@@ -570,7 +605,7 @@ def run_scenario(name: str, setup: PaperSetup, params: VehicleParameters,
     described: dict[str, str] = {}
     if name in ("gust_gms", "gust_no_gms", "heave_gms", "heave_no_gms"):
         f = setup.field(params, length_m=length_m,
-                        span="side" if name.startswith("gust") else "all")
+                        span="front" if name.startswith("gust") else "all")
         inputs = v.field_inputs(f)
         described = {k: repr(f) for k in inputs}
     elif name == "fig12":
@@ -596,7 +631,8 @@ def run_scenario(name: str, setup: PaperSetup, params: VehicleParameters,
 # ------------------------------------------------------------------------------------------
 def calibrate_gust_length(setup: PaperSetup, params: VehicleParameters,
                           cache: VehicleCache, reference: ScenarioRun) -> dict[str, Any]:
-    """Find the gust length whose peak z deviation without GMS is the paper's 16.5 m.
+    """Find the gust length whose peak z deviation without GMS (the pure heave: the gust
+    over the whole span, Fig. 14) is the paper's 16.5 m.
 
     The peak deviation grows with the gust's impulse (its length at a fixed amplitude);
     Brent's method on the length in ``setup.calibration_bracket``. Returns the
@@ -609,14 +645,14 @@ def calibrate_gust_length(setup: PaperSetup, params: VehicleParameters,
     evals: list[tuple[float, float | None]] = []
 
     def peak(length: float) -> float:
-        run = run_scenario("gust_no_gms", setup, params, cache, reference=reference,
+        run = run_scenario("heave_no_gms", setup, params, cache, reference=reference,
                            length_m=length)
-        tp = run.turning_peak("dev:cm_z") if run.complete else {"value": None}
+        tp = run.turning_peak("dev:cm_z") if run.complete else {"value": None, "kind": ""}
         val = tp["value"]
-        if val is None:  # not a turning peak: use the largest deviation so far, flagged
+        if val is None:  # no peak in the run: the largest deviation, flagged
             val = run.peak("dev:cm_z") if run.complete else float("nan")
-        evals.append((length, _finite(val)))
-        return float(val) - target
+        evals.append({"length_m": length, "z_m": _finite(abs(val)), "kind": tp["kind"]})
+        return abs(float(val)) - target
 
     lo, hi = (float(x) for x in setup.calibration_bracket)
     rec: dict[str, Any] = {"name": CALIBRATION["name"], "unit": CALIBRATION["unit"],
@@ -632,7 +668,10 @@ def calibrate_gust_length(setup: PaperSetup, params: VehicleParameters,
                              f"at {lo:g} m and {f_hi + target:.4g} m at {hi:g} m")
         else:
             rec["value"] = float(brentq(peak, lo, hi, xtol=1e-4, rtol=1e-4, maxiter=40))
-            rec["status"] = "ok"
+            last = min(evals, key=lambda e: abs(e["length_m"] - rec["value"]))
+            rec["status"] = "ok" if last["kind"] in ("turned", "settled") else (
+                f"ok, but the calibrated run's z deviation is {last['kind'] or 'incomplete'} "
+                "at the end of the run: the target is matched by its largest value in the run")
     except (BondGraphError, ValueError) as exc:
         rec["status"] = f"failed: {type(exc).__name__}: {exc}"
     rec["wall_s"] = time.perf_counter() - t0
@@ -702,49 +741,46 @@ def headline_numbers(runs: Mapping[str, ScenarioRun], setup: PaperSetup) -> dict
     incomplete: list[str] = []
     notes: list[str] = []
     side = setup.gust_side
-    if "gust_no_gms" in runs and "gust_gms" in runs:
-        a, b = runs["gust_no_gms"], runs["gust_gms"]
+    pairs = (("heave", "heave_no_gms", "heave_gms", ""), ("swept", "gust_no_gms", "gust_gms",
+                                                          "_swept"))
+    for label, n0, n1, suffix in pairs:
+        if n0 not in runs or n1 not in runs:
+            continue
+        a, b = runs[n0], runs[n1]
         both = a.complete and b.complete
         for tag, r in (("no_gms", a), ("gms", b)):
             dz = _deviation(r, "cm_z")
-            out[f"z_{tag}_m"] = _finite(abs(dz["value"])) if dz["value"] is not None else None
-            out[f"z_peak_time_{tag}_s"] = dz["t"]
-            out[f"z_end_{tag}_m"] = _finite(dz["end_value"])
-            out[f"z_peak_kind_{tag}"] = dz["kind"]
+            out[f"z{suffix}_{tag}_m"] = _finite(abs(dz["value"])) \
+                if dz["value"] is not None else None
+            out[f"z{suffix}_peak_time_{tag}_s"] = dz["t"]
+            out[f"z{suffix}_end_{tag}_m"] = _finite(dz["end_value"])
+            out[f"z{suffix}_peak_kind_{tag}"] = dz["kind"]
             if dz["kind"] == "rising":
-                notes.append(f"gust_{tag}: the z deviation is still growing at the end of the "
+                notes.append(f"{r.name}: the z deviation is still growing at the end of the "
                              f"run ({dz['end_slope'] or float('nan'):.3g} m/s): no peak")
-            dr = _deviation(r, "body.roll")
-            out[f"roll_{tag}_rad"] = _finite(abs(dr["value"])) if dr["value"] is not None \
-                else None
-            out[f"roll_end_{tag}_rad"] = _finite(dr["end_value"])
-            out[f"roll_peak_kind_{tag}"] = dr["kind"]
-            out[f"wing_load_peak_{tag}_N"] = _finite(r.peak(f"wing_{side}.load"))
-            out[f"lateral_end_{tag}_m"] = _finite(float(r.series("dev:cm_y")[1][-1]))
-        z0, z1 = out["z_no_gms_m"], out["z_gms_m"]
-        out["mitigation_pct"] = _finite(100.0 * (1.0 - z1 / z0)) \
-            if both and z0 and z1 is not None else None
-        r0, r1 = out["roll_no_gms_rad"], out["roll_gms_rad"]
-        out["roll_mitigation_pct"] = _finite(100.0 * (1.0 - r1 / r0)) \
-            if both and r0 and r1 is not None else None
-        l0, l1 = out["wing_load_peak_no_gms_N"], out["wing_load_peak_gms_N"]
-        out["load_mitigation_pct"] = _finite(100.0 * (1.0 - l1 / l0)) \
+            out[f"wing_load_peak{suffix}_{tag}_N"] = _finite(r.peak(f"wing_{side}.load"))
+            if label == "swept":
+                dr = _deviation(r, "body.roll")
+                out[f"roll_{tag}_rad"] = _finite(abs(dr["value"])) \
+                    if dr["value"] is not None else None
+                out[f"roll_end_{tag}_rad"] = _finite(dr["end_value"])
+                out[f"roll_peak_kind_{tag}"] = dr["kind"]
+                out[f"roll_largest_{tag}_rad"] = _finite(r.peak("dev:body.roll"))
+                out[f"lateral_end_{tag}_m"] = _finite(float(r.series("dev:cm_y")[1][-1]))
+        z0, z1 = out[f"z{suffix}_no_gms_m"], out[f"z{suffix}_gms_m"]
+        out[f"{'mitigation' if not suffix else 'z_swept_mitigation'}_pct"] = _finite(
+            100.0 * (1.0 - z1 / z0)) if both and z0 and z1 is not None else None
+        l0, l1 = out[f"wing_load_peak{suffix}_no_gms_N"], out[f"wing_load_peak{suffix}_gms_N"]
+        out[f"load{suffix}_mitigation_pct"] = _finite(100.0 * (1.0 - l1 / l0)) \
             if both and l0 and l1 is not None else None
-        out["mitigation_note"] = "" if both else (
-            "not computed: " + ", ".join(f"{r.name} stopped at t = {r.t_stop:.4g} s"
-                                         for r in (a, b) if not r.complete))
-        incomplete += [r.name for r in (a, b) if not r.complete]
-    if "heave_no_gms" in runs and "heave_gms" in runs:
-        a, b = runs["heave_no_gms"], runs["heave_gms"]
-        za, zb = _deviation(a, "cm_z"), _deviation(b, "cm_z")
-        out["z_heave_no_gms_m"] = _finite(abs(za["value"])) if za["value"] is not None else None
-        out["z_heave_gms_m"] = _finite(abs(zb["value"])) if zb["value"] is not None else None
-        both = a.complete and b.complete
-        h0, h1 = out["z_heave_no_gms_m"], out["z_heave_gms_m"]
-        out["heave_mitigation_pct"] = _finite(100.0 * (1.0 - h1 / h0)) \
-            if both and h0 and h1 is not None else None
-        out["heave_load_peak_no_gms_N"] = _finite(a.peak(f"wing_{side}.load"))
-        out["heave_load_peak_gms_N"] = _finite(b.peak(f"wing_{side}.load"))
+        if label == "swept":
+            r0, r1 = out["roll_no_gms_rad"], out["roll_gms_rad"]
+            out["roll_mitigation_pct"] = _finite(100.0 * (1.0 - r1 / r0)) \
+                if both and r0 and r1 is not None else None
+        else:
+            out["mitigation_note"] = "" if both else (
+                "not computed: " + ", ".join(f"{r.name} stopped at t = {r.t_stop:.4g} s"
+                                             for r in (a, b) if not r.complete))
         incomplete += [r.name for r in (a, b) if not r.complete]
     if "fig12" in runs:
         r = runs["fig12"]

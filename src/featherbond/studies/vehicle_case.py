@@ -14,22 +14,31 @@
 ``turbulence_intensity``    W20 in m/s, or light / moderate / severe (turbulence kinds).
 ``altitude_m``              for turbulence scales. Default 50 m.
 ``seed``                    turbulence seed. Default 0.
-``side``                    ``r`` (default), ``l`` or ``both``: which wing(s) the gust hits.
-``front_angle_deg``         > 0: a gust front sweeping the span obliquely (the feathers
-                            and wings are hit in turn); 0 (default): all at once.
-``t_end``                   s. Default 3.
-``baseline``                also run the same gust without GMS and report
+``side``                    ``both`` (default): the gust field covers the whole span;
+                            ``r`` or ``l``: only that side of the vehicle (world y < 0 for
+                            the right).
+``front_angle_deg``         the front's sweep to the span (deg); > 0 reaches the right wing
+                            first, < 0 the left. Default 0: both at once.
+``t_end``                   s. Default 4.
+``warm_up_s``               the steady flapping every case starts from. Default 16 s.
+``baseline``                also run the same gust with the vents shut and report
                             ``mitigation_pct``. Default true.
 ``section.name``            any vehicle-file value, e.g. ``feather.area_fraction``.
 ==========================  ==========================================================
 
-Metrics: ``peak_z_m``, ``peak_roll_rad``, ``peak_load_N`` (right wing), ``mitigation_pct``
-(of peak z against the same gust without GMS), ``load_mitigation_pct``,
-``peak_coil_current_A``, ``gms_energy_J`` (the electrical energy the amplifiers deliver
-into the voice coils, the integral of ``max(v i, 0)``: energy the coils give back is not
-credited), ``t_stop`` and ``solver_status`` (0
-finished, -1 failed, 1 diverged). A run that does not finish raises, so the sweep
-records it as failed with the solver's message.
+Every case is the paper's vehicle (gravity balanced by the mean lift, one crankshaft)
+flying in steady flapping when a world-frame gust field (:class:`~featherbond.gusts.
+GustField`) arrives; its baseline is the same vehicle with its vents held shut.
+
+Metrics: ``peak_z_m`` (the peak z deviation of the centre of mass from the undisturbed
+flight, where it turns or settles, else the largest in the run: see ``z_peak_kind``:
+1 turned, 0.5 settled, 0 still rising), ``peak_roll_rad``, ``peak_load_N`` (right wing),
+``mitigation_pct`` (of peak z against the same gust, vents shut), ``load_mitigation_pct``,
+``peak_coil_current_A``, ``coil_power_peak_W``, ``gms_energy_J`` (the electrical energy
+the amplifiers deliver into the voice coils, the integral of ``max(v i, 0)``: energy the
+coils give back is not credited), ``t_stop`` and ``solver_status`` (0 finished, -1 failed,
+1 diverged). A run that does not finish raises, so the sweep records it as failed with the
+solver's message.
 """
 
 from __future__ import annotations
@@ -40,25 +49,31 @@ from typing import Any
 
 import numpy as np
 
+from ..bondgraph import simulate
 from ..bondgraph.errors import ParameterError, SimulationError
-from ..gusts import make_gust
+from ..gusts import GustField, make_gust
 from ..gusts.base import Gust
-from ..gusts.front import SpanwiseFront
 from ..uav import Vehicle, VehicleParameters
+from .paper import VehicleCache, turning_peak
 
 __all__ = ["gust_case", "build_gust", "CASE_KEYS"]
 
 CASE_KEYS = {"feathers_per_wing", "gust_kind", "gust_amplitude", "gust_length_m", "gust_start",
              "turbulence_intensity", "altitude_m", "seed", "side", "front_angle_deg", "t_end",
-             "baseline", "n_out", "rtol"}
+             "baseline", "n_out", "rtol", "warm_up_s"}
+_KIND = {"turned": 1.0, "settled": 0.5, "rising": 0.0}
 
 
-@functools.lru_cache(maxsize=16)
+@functools.lru_cache(maxsize=4)
+def _cache() -> VehicleCache:
+    return VehicleCache()
+
+
 def _vehicle(per_wing: int, overrides: tuple[tuple[str, float], ...]) -> Vehicle:
     p = VehicleParameters.load()
     if overrides:
         p = p.override(dict(overrides))
-    return Vehicle.build(p, feathers_per_wing=per_wing)
+    return _cache().get(p, per_wing)
 
 
 def build_gust(params: Mapping[str, Any], airspeed: float, t_end: float) -> Gust:
@@ -88,37 +103,35 @@ def build_gust(params: Mapping[str, Any], airspeed: float, t_end: float) -> Gust
     return make_gust(spec)
 
 
-def _inputs(v: Vehicle, gust: Gust, params: Mapping[str, Any]) -> dict[str, Any]:
-    side = str(params.get("side", "r"))
-    sides = ("l", "r") if side == "both" else (side,)
-    if any(s not in ("l", "r") for s in sides):
+def _field(gust: Gust, params: Mapping[str, Any], speed: float) -> GustField:
+    side = str(params.get("side", "both"))
+    if side not in ("l", "r", "both"):
         raise ParameterError(f"side = {side!r} must be 'l', 'r' or 'both'", parameter="side")
-    angle = float(params.get("front_angle_deg", 0.0))
+    kw: dict[str, float] = {"sweep_deg": float(params.get("front_angle_deg", 0.0))}
+    if side == "r":
+        kw["y_max"] = 0.0
+    elif side == "l":
+        kw["y_min"] = 0.0
+    return GustField(gust, speed=speed, **kw)
+
+
+def _run(v: Vehicle, params: Mapping[str, Any], gms: float, gust: bool = True) -> Any:
+    t_end = float(params.get("t_end", 4.0))
+    model, x0 = _cache().steady(v, gms, float(params.get("warm_up_s", 16.0)))
     inputs: dict[str, Any] = {}
-    half = v.params["wing.span"] / 2
-    n = v.feathers_per_wing
-    for s in sides:
-        if angle > 0:
-            # stations: the wing's aerodynamic centre and the feathers, evenly along span;
-            # y from the right tip (-half) to the left tip (+half)
-            sign = 1.0 if s == "l" else -1.0
-            ys = [sign * half / 2] + [sign * half * (i - 0.5) / max(n, 1) for i in range(1, n + 1)]
-            speed = v.params["flight.speed"] / np.tan(np.radians(angle))
-            front = SpanwiseFront(gust, ys, speed=speed, origin_m=-half)
-            inputs[f"wing_{s}.gust"] = front.at(0)
-            for i in range(1, n + 1):
-                inputs[f"wing_{s}.f{i}.gust"] = front.at(i)
-        else:
-            inputs.update(v.gust_inputs(gust, side=s))
-    return inputs
+    if gust:
+        speed = v.params["flight.speed"]
+        inputs = v.field_inputs(_field(build_gust(params, speed, t_end), params, speed))
+    return simulate(model, (0.0, t_end), x0=x0, inputs=inputs,
+                    n_out=int(params.get("n_out", 801)), rtol=float(params.get("rtol", 1e-6)),
+                    atol=v.atol(1e-9))
 
 
-def _run(v: Vehicle, params: Mapping[str, Any]) -> tuple[Any, float]:
-    t_end = float(params.get("t_end", 3.0))
-    gust = build_gust(params, v.params["flight.speed"], t_end)
-    r = v.simulate(t_end, inputs=_inputs(v, gust, params), n_out=int(params.get("n_out", 601)),
-                   rtol=float(params.get("rtol", 1e-6)))
-    return r, t_end
+def _deviation(r: Any, ref: Any, name: str) -> tuple[float, float]:
+    dev = np.asarray(r[name]) - np.interp(r.t, ref.t, np.asarray(ref[name]))
+    tp = turning_peak(r.t, dev)
+    val = tp["value"] if tp["value"] is not None else float(np.max(np.abs(dev)))
+    return abs(float(val)), _KIND[tp["kind"]]
 
 
 def gust_case(params: Mapping[str, Any]) -> dict[str, float]:
@@ -130,27 +143,33 @@ def gust_case(params: Mapping[str, Any]) -> dict[str, float]:
                              f"{', '.join(sorted(CASE_KEYS))} and any vehicle 'section.name'",
                              parameter=unknown[0])
     per_wing = int(params.get("feathers_per_wing", 8))
-    key = tuple(sorted(overrides.items()))
-    v = _vehicle(per_wing, key)
-    r, _ = _run(v, params)
-    if not r.success:
-        raise SimulationError(f"{r.message} (stopped at t = {r.t_stop:.4g} s)")
-    out = {"peak_z_m": float(np.max(np.abs(r["body.z"]))),
-           "peak_roll_rad": float(np.max(np.abs(r["body.roll"]))),
+    v = _vehicle(per_wing, tuple(sorted(overrides.items())))
+    runs = {}
+    for gms in ((1.0, 0.0) if bool(params.get("baseline", True)) and per_wing else (1.0,)):
+        r, ref = _run(v, params, gms), _run(v, params, gms, gust=False)
+        for x in (r, ref):
+            if not x.success:
+                raise SimulationError(f"{'' if gms else 'baseline, vents shut: '}{x.message} "
+                                      f"(stopped at t = {x.t_stop:.4g} s)")
+        runs[gms] = (r, ref)
+    r, ref = runs[1.0]
+    z, kind = _deviation(r, ref, "cm_z")
+    roll, _ = _deviation(r, ref, "body.roll")
+    out = {"peak_z_m": z, "z_peak_kind": kind, "peak_roll_rad": roll,
            "peak_load_N": float(np.max(np.abs(r["wing_r.load"]))),
            "t_stop": r.t_stop, "solver_status": float(r.status)}
-    currents, energy = [], 0.0
+    currents, powers, energy = [], [], 0.0
     for s in ("l", "r"):
         for f in v.feather_names(s):
             currents.append(float(np.max(np.abs(r[f"{f}.coil_current"]))))
+            powers.append(float(np.max(r[f"{f}.coil_power"])))
             energy += float(np.trapezoid(np.maximum(r[f"{f}.coil_power"], 0.0), r.t))
     out["peak_coil_current_A"] = max(currents) if currents else 0.0
+    out["coil_power_peak_W"] = max(powers) if powers else 0.0
     out["gms_energy_J"] = energy
-    if bool(params.get("baseline", True)):
-        r0, _ = _run(_vehicle(0, key), params)
-        if not r0.success:
-            raise SimulationError(f"baseline without GMS: {r0.message}")
-        z0 = float(np.max(np.abs(r0["body.z"])))
+    if 0.0 in runs:
+        r0, ref0 = runs[0.0]
+        z0, _ = _deviation(r0, ref0, "cm_z")
         l0 = float(np.max(np.abs(r0["wing_r.load"])))
         out["mitigation_pct"] = 100.0 * (1.0 - out["peak_z_m"] / z0) if z0 > 0 else 0.0
         out["load_mitigation_pct"] = 100.0 * (1.0 - out["peak_load_N"] / l0) if l0 > 0 else 0.0

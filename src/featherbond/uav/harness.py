@@ -34,7 +34,7 @@ def motor_harness(p: VehicleParameters) -> BondGraph:
     h.parameter("J_load", p["mechanism.crank_inertia"], unit="kg m^2", positive=True,
                 source="harness: the crank inertia (Table 2) on the gear's crank side")
     h.add(I("load", "J_load"))
-    h.connect("gear.2", "load")
+    h.connect(h.ports["out"], "load")
     return h
 
 
