@@ -4,6 +4,7 @@ Layers (each imports only the layers below it; ``lint-imports`` enforces this):
 
 ``featherbond.bondgraph``  the generic engine: elements, graphs, causality, equations,
                            compile, simulate, linearize, model files, drawing.
+``featherbond.fmi``        FMU export (FMI 3.0 / 2.0) of any compiled model.
 ``featherbond.gusts``      gust and turbulence signals.
 ``featherbond.uav``        the vehicle library built with the engine.
 ``featherbond.studies``    experiments, parameter sweeps on Dask.
