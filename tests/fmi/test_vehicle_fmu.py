@@ -1,0 +1,61 @@
+"""The 8-feathers-per-wing vehicle as an FMU, driven through one of its disturbance inputs
+by FMPy's input table, against the vehicle's own ``simulate``.
+
+Written against the public names only (``Vehicle.build``, ``.model``,
+``.disturbance_inputs``, ``.simulate``): no state or output is named here.
+"""
+
+from __future__ import annotations
+
+import fmpy
+import numpy as np
+import pytest
+from conftest import close
+from fmpy.validation import validate_fmu
+
+from featherbond.fmi import export_fmu
+from featherbond.uav import Vehicle
+
+T_END, T_STEP, GUST = 0.5, 0.1, 5.0
+
+
+@pytest.fixture(scope="module")
+def case(tmp_path_factory: pytest.TempPathFactory):
+    v = Vehicle.build(feathers_per_wing=8)
+    gust = v.disturbance_inputs[1]
+    ref = v.simulate(T_END, inputs={gust: f"{GUST}*if_else(t>={T_STEP},1,0)"}, n_out=51,
+                     rtol=1e-10, atol=1e-13)
+    assert ref.success, ref.message
+    # nominal magnitudes from the reference run (FMPy's CVODE uses atol = rtol * nominal)
+    peak = np.max(np.abs(np.asarray(ref.y)), axis=1)
+    nominals = np.where(peak > 0, peak, 1.0)
+    path = tmp_path_factory.mktemp("vehicle") / "vehicle8.fmu"
+    info = export_fmu(v.model, path, nominals=nominals)
+    return v, gust, ref, path, info
+
+
+def test_vehicle_fmu_passes_fmpy_validation(case):
+    _v, _g, _ref, path, _info = case
+    assert validate_fmu(str(path)) == []
+
+
+def test_vehicle_fmu_under_a_gust_input_table_matches_vehicle_simulate(case):
+    v, gust, ref, path, info = case
+    model = v.model
+    names = list(model.inputs)
+    t_tab = [0.0, T_STEP, T_STEP, T_END]
+    cols = []
+    for i, n in enumerate(names):
+        u0 = float(model.system.u0[i])
+        cols.append([u0, u0, GUST, GUST] if n == gust else [u0] * 4)
+    table = np.array(list(zip(t_tab, *cols, strict=True)),
+                     dtype=[("time", float)] + [(info.variables[n], float) for n in names])
+    got = fmpy.simulate_fmu(str(path), stop_time=T_END, output_interval=T_END / 50,
+                            relative_tolerance=1e-10, input=table, record_events=False,
+                            output=[info.variables[o] for o in model.outputs])
+    np.testing.assert_allclose(got["time"], ref.t, atol=1e-12)
+    moved = 0
+    for o in model.outputs:
+        close(got[info.variables[o]], ref[o])
+        moved += float(np.ptp(np.asarray(ref[o]))) > 0
+    assert moved > 0  # the gust drives the outputs, so the comparison has something to see
