@@ -11,6 +11,8 @@
     featherbond sweep     SPEC.toml [--scheduler ADDRESS] [--out DIR]
     featherbond model     MODEL.toml [--equations] [--latex] [--t-end T] [--csv F]
                           [--linearize F.npz] [--draw F.svg] [--set NAME=VALUE ...]
+    featherbond fmu       MODEL --out NAME.fmu [--kind me|cs] [--fmi 3|2]
+                          (MODEL: a model file .toml, or vehicle, feather, motor, wing, body)
 
 Errors of the library (:class:`featherbond.bondgraph.errors.BondGraphError` and its
 subclasses, and study-file errors) are printed as one line on stderr, exit code 2.
@@ -248,6 +250,46 @@ def cmd_model(args: argparse.Namespace) -> int:
     return code
 
 
+FMU_BUILTINS = ("vehicle", "feather", "motor", "wing", "body")
+
+
+def cmd_fmu(args: argparse.Namespace) -> int:
+    from .bondgraph import compile_model, derive, load_model
+    from .fmi import export_fmu
+
+    nominals = None
+    if args.model in FMU_BUILTINS:
+        from .uav import Vehicle
+        from .uav.harness import body_harness, feather_harness, motor_harness, wing_harness
+
+        p = _params_from(args)
+        n = args.feathers_per_wing
+        if args.model == "vehicle":
+            v = Vehicle.build(p, feathers_per_wing=n)
+            model, nominals = v.model, v.atol(1.0)  # PZT charges get nominal 1e-6
+        else:
+            graphs = {"feather": lambda: feather_harness(p, max(n, 1)),
+                      "motor": lambda: motor_harness(p),
+                      "wing": lambda: wing_harness(p, n), "body": lambda: body_harness(p)}
+            model = compile_model(derive(graphs[args.model]()))
+    elif args.model.endswith(".toml"):
+        from .uav.params import parse_assignments
+
+        model = compile_model(derive(load_model(args.model)),
+                              parse_assignments(args.set) if args.set else None)
+    else:
+        raise CLIError(f"MODEL {args.model!r} is neither a model file (.toml) nor a built-in "
+                       f"({', '.join(FMU_BUILTINS)})")
+    info = export_fmu(model, args.out, kind=args.kind, fmi_version=args.fmi,
+                      nominals=nominals)
+    kind = "model exchange" if info.kind == "me" else "co-simulation"
+    print(f"wrote {info.path}: FMI {info.fmi_version}.0 {kind}, {info.n_states} states, "
+          f"{info.n_inputs} inputs, {info.n_outputs} outputs, {info.n_parameters} parameters "
+          f"(generated {info.timings['generate']:.1f} s, compiled "
+          f"{info.timings['compile']:.1f} s)")
+    return 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     try:
         from .studies.runner import run_study
@@ -382,6 +424,23 @@ def build_parser() -> argparse.ArgumentParser:
     mo.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="override a parameter of the derived model (repeatable)")
     mo.set_defaults(func=cmd_model)
+
+    fm = sub.add_parser("fmu", help="export a model as an FMU (FMI 3.0 or 2.0)",
+                        description="Export a model file or a built-in subsystem as an FMU "
+                                    "(model exchange or co-simulation) for FMPy, Modelica "
+                                    "tools, Simulink or 20-SIM (see docs/fmi.md). Needs a C "
+                                    "compiler. --set overrides a vehicle-file value for the "
+                                    "built-ins, a model parameter for a .toml file.")
+    fm.add_argument("model", metavar="MODEL",
+                    help=f"a model file (.toml) or a built-in: {', '.join(FMU_BUILTINS)}")
+    vehicle_opts(fm)
+    fm.add_argument("--out", "-o", type=Path, required=True, metavar="NAME.fmu",
+                    help="the FMU to write")
+    fm.add_argument("--kind", choices=("me", "cs"), default="me",
+                    help="me: model exchange, cs: co-simulation (default %(default)s)")
+    fm.add_argument("--fmi", type=int, choices=(3, 2), default=3,
+                    help="FMI version (default %(default)s)")
+    fm.set_defaults(func=cmd_fmu)
 
     w = sub.add_parser("sweep", help="run (or resume) a parameter study on Dask",
                        description="Run or resume a parameter study file (see docs/studies.md).")

@@ -102,8 +102,10 @@ class FMUInfo:
         Name of the shared library and of the FMI interface element.
     fmi_version, kind : int, str
     n_states, n_inputs, n_outputs, n_parameters : int
+    states, inputs, outputs, parameters : dict
+        featherbond name -> FMI name, per kind of variable.
     variables : dict
-        featherbond name -> FMI name, for every exported variable.
+        The same, merged (states, inputs and outputs first, for a name in two kinds).
     timings : dict
         Seconds spent generating, compiling and packing.
     """
@@ -116,6 +118,10 @@ class FMUInfo:
     n_inputs: int
     n_outputs: int
     n_parameters: int
+    states: dict[str, str] = field(default_factory=dict)
+    inputs: dict[str, str] = field(default_factory=dict)
+    outputs: dict[str, str] = field(default_factory=dict)
+    parameters: dict[str, str] = field(default_factory=dict)
     variables: dict[str, str] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
 
@@ -296,14 +302,20 @@ class _Plan:
             vars_.append(_Var(n, fmi_name(n), self.vr_p + i, "parameter", float(p0[i]),
                               unit=units_p.get(n, ""),
                               description=f"{n}: parameter" + (f" ({rule})" if rule else "")))
-        seen: dict[str, str] = {"time": "time"}
+        # featherbond keeps states, inputs, outputs and parameters in separate namespaces
+        # (a parameter and an output may both be called theta); FMI has one. A later name
+        # that collides gets its role as a suffix (theta_parameter); the description keeps
+        # the featherbond name.
+        seen = {"time"}
         for k, v in enumerate(vars_):
             v.index = k + 1
             if v.fmi in seen:
-                raise UnsupportedModelError(
-                    f"FMU export: two variables get the FMI name {v.fmi!r} "
-                    f"({seen[v.fmi]!r} and {v.name!r}); rename one", culprit=v.name)
-            seen[v.fmi] = v.name
+                base, n = f"{v.fmi}_{v.role}", 1
+                v.fmi = base
+                while v.fmi in seen:
+                    n += 1
+                    v.fmi = f"{base}{n}"
+            seen.add(v.fmi)
         self.vars = vars_
         self.token = "{" + str(uuid.uuid4()) + "}"
 
@@ -600,7 +612,7 @@ def export_fmu(model: CompiledModel, path: str | os.PathLike[str], *, kind: str 
         :meth:`~featherbond.bondgraph.CompiledModel.with_params`) become the start values.
     path : path-like
         Target file; must end in ``.fmu``. Written through a temporary file and renamed.
-    kind : {"me", "co"}
+    kind : {"me", "cs"}
         ``"me"`` model exchange (the importer integrates), ``"cs"`` co-simulation (the FMU
         integrates with its own adaptive Dormand-Prince 5(4) solver).
     fmi_version : {3, 2}
@@ -665,6 +677,12 @@ def export_fmu(model: CompiledModel, path: str | os.PathLike[str], *, kind: str 
     finally:
         if not keep:
             shutil.rmtree(build, ignore_errors=True)
+    by_role = {r: {v.name: v.fmi for v in plan.vars if v.role == r}
+               for r in ("state", "input", "output", "parameter")}
+    merged = dict(by_role["parameter"])
+    for r in ("output", "input", "state"):
+        merged.update(by_role[r])
     return FMUInfo(target, plan.ident, plan.version, plan.kind, plan.nx, plan.nu, plan.ny,
-                   plan.np, {v.name: v.fmi for v in plan.vars},
+                   plan.np, by_role["state"], by_role["input"], by_role["output"],
+                   by_role["parameter"], merged,
                    {"generate": t1 - t0, "compile": t2 - t1, "pack": t3 - t2})

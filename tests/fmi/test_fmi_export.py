@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import zipfile
 
-import fmpy
 import numpy as np
 import pytest
-from conftest import close, compiled, driven_rl
+from fmi_helpers import close, compiled, driven_rl, fmpy
 from fmpy.validation import validate_fmu
 
 import featherbond.bondgraph as fb
@@ -148,3 +147,17 @@ def test_structured_names_keep_dotted_names_and_quote_the_rest():
     assert fmi_name("wing_r.f1.gust") == "wing_r.f1.gust"
     assert fmi_name("p_body.1") == "p_body.'1'"
     assert fmi_name("a.b c") == "a.'b c'"
+
+
+def test_a_parameter_and_an_output_of_one_name_get_distinct_fmi_names(exported):
+    """featherbond keeps parameters and outputs apart; FMI has one namespace."""
+    g = ex.rc_circuit()
+    g.output("R", "R")  # an output named like the parameter R
+    model = compiled(g)
+    path = exported("rc_clash", model, fmi_version=3, kind="me")
+    assert validate_fmu(str(path)) == []
+    md = fmpy.read_model_description(str(path))
+    v = {var.name: var for var in md.modelVariables}
+    assert v["R"].causality == "output" and v["R_parameter"].causality == "parameter"
+    got = run_fmu(path, "me", 1.0, ["R"], start_values={"R_parameter": 250.0})
+    assert np.allclose(got["R"], 250.0)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import compiled, driven_rl
+from fmi_helpers import compiled, driven_rl
 
 from featherbond.bondgraph import examples as ex
 from featherbond.bondgraph.errors import BondGraphError

@@ -7,10 +7,9 @@ Written against the public names only (``Vehicle.build``, ``.model``,
 
 from __future__ import annotations
 
-import fmpy
 import numpy as np
 import pytest
-from conftest import close
+from fmi_helpers import close, fmpy
 from fmpy.validation import validate_fmu
 
 from featherbond.fmi import export_fmu
