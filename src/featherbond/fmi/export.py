@@ -310,11 +310,11 @@ class _Plan:
         for k, v in enumerate(vars_):
             v.index = k + 1
             if v.fmi in seen:
-                base, n = f"{v.fmi}_{v.role}", 1
+                base, count = f"{v.fmi}_{v.role}", 1
                 v.fmi = base
                 while v.fmi in seen:
-                    n += 1
-                    v.fmi = f"{base}{n}"
+                    count += 1
+                    v.fmi = f"{base}{count}"
             seen.add(v.fmi)
         self.vars = vars_
         self.token = "{" + str(uuid.uuid4()) + "}"
