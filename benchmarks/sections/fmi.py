@@ -7,10 +7,12 @@ Columns: *build* is ``Vehicle.build`` (build, derive, compile in featherbond), *
 (FMPy's ``simulate_fmu`` for the ``fmu`` row, ``Vehicle.simulate`` for ``featherbond``).
 
 Same run on both: rtol 1e-6; featherbond's per-state atol (1e-9, PZT charges 1e-15) is
-given to FMPy's CVODE as nominals (FMPy takes atol = rtol * nominal); 201 output points.
+given to FMPy's CVODE as nominals (FMPy takes atol = rtol * nominal).
 FMPy holds inputs between its communication points, so the gust goes in as a table on a
-1 ms grid and FMPy's output interval is 1 ms (FB_BENCH_FMI_DT overrides it; the deviation
-from featherbond's run, in the notes, is computed on the points FMPy returns).
+1 ms grid with FMPy's output interval 1 ms (row ``fmu 1ms``, the faithful run), and once
+more on a 50 ms grid (row ``fmu 50ms``: fewer communication points, the gust held in 50 ms
+steps). The deviation from featherbond's run, in the goal's note, is computed on the
+points FMPy returns.
 
 Goals: export incl. compile < 60 s; FMU under FMPy within 3x featherbond's simulate.
 """
@@ -18,7 +20,6 @@ Goals: export incl. compile < 60 s; FMU under FMPy within 3x featherbond's simul
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import tempfile
 from pathlib import Path
@@ -29,7 +30,7 @@ sys.path.insert(0, str(HERE.parent.parent))
 from run import REPO, Context, section, worker_env  # type: ignore[import-not-found]  # noqa: E402
 
 T_END, RTOL = 10.0, 1e-6
-DT_IN = float(os.environ.get("FB_BENCH_FMI_DT", "0.001"))  # FMPy input hold and output interval
+DT_FAITHFUL, DT_COARSE = 1e-3, 5e-2  # FMPy input hold and output interval
 PER_WING = 8
 
 
@@ -43,7 +44,7 @@ def _vehicle_and_gust():
     return v, v.gust_inputs(gust)
 
 
-def worker(stack: str) -> int:
+def worker(stack: str, dt_in: float = DT_FAITHFUL) -> int:
     """One measurement in its own process (tagged JSON lines, like the other workers)."""
     from peers import Timer, result, single_thread
 
@@ -76,7 +77,7 @@ def worker(stack: str) -> int:
             timer.start("compile")
             info = export_fmu(v.model, path, nominals=v.atol(1e-9) / RTOL)
             timer.stop()
-            t_in = np.arange(0.0, T_END + DT_IN / 2, DT_IN)
+            t_in = np.arange(0.0, T_END + dt_in / 2, dt_in)
             names = list(v.model.inputs)
             cols = []
             for i, name in enumerate(names):
@@ -88,7 +89,7 @@ def worker(stack: str) -> int:
                 info.inputs[nm] for nm in names])
             outs = [info.outputs[o] for o in v.model.outputs]
             timer.start("simulate")
-            got = fmpy.simulate_fmu(str(path), stop_time=T_END, output_interval=DT_IN,
+            got = fmpy.simulate_fmu(str(path), stop_time=T_END, output_interval=dt_in,
                                     relative_tolerance=RTOL, input=table, output=outs,
                                     record_events=False)
             timer.stop()
@@ -102,7 +103,7 @@ def worker(stack: str) -> int:
             if dev > worst:
                 worst, where = dev, o
         timer.notes.append(f"max output deviation vs simulate {worst:.2e} of the peak "
-                           f"({where}; inputs held over {DT_IN:g} s by FMPy)")
+                           f"({where}; inputs held over {dt_in:g} s by FMPy)")
         timer.notes.append(f"export: generate {info.timings['generate']:.2f} s, C compiler "
                            f"{info.timings['compile']:.2f} s")
         result("fmu", PER_WING, n, timer, status="ok", deviation=worst)
@@ -115,26 +116,36 @@ def worker(stack: str) -> int:
 def fmi_section(ctx: Context) -> list[dict]:
     env = worker_env([str(REPO / "src")])
     rows = []
-    for stack in ("fmu", "featherbond"):
-        cmd = [ctx.python, str(HERE), "--stack", stack]
+    for stack, dt in (("fmu 1ms", DT_FAITHFUL), ("fmu 50ms", DT_COARSE),
+                      ("featherbond", None)):
+        cmd = [ctx.python, str(HERE), "--stack", stack.split()[0]]
+        if dt is not None:
+            cmd += ["--dt", str(dt)]
         rows.append(ctx.measure("fmi", stack, PER_WING, cmd, ctx.args.repeats, env))
-    fmu, fbr = rows
-    exp = fmu.get("compile")
+    fine, coarse, fbr = rows
+    exp = fine.get("compile")
     ctx.goals.append({"section": "fmi", "goal": "8/wing vehicle FMU export incl. compile < 60 s",
                       "met": None if exp is None else exp < 60.0,
                       "value": "not measured" if exp is None else f"{exp:.2f} s",
-                      "note": "; ".join(fmu.get("notes") or [])})
-    a, b = fmu.get("simulate"), fbr.get("simulate")
-    ratio = a / b if a and b else None
-    ctx.goals.append({"section": "fmi", "goal": "FMU under FMPy (CVODE) within 3x of simulate "
-                                                "(10 s run)",
-                      "met": None if ratio is None else ratio < 3.0,
-                      "value": "not measured" if ratio is None else
-                      f"{ratio:.2f}x ({a:.3f} s vs {b:.3f} s)", "note": ""})
+                      "note": next((n for n in fine.get("notes") or [] if "export" in n), "")})
+    b = fbr.get("simulate")
+    for row, info in ((fine, ""), (coarse, "(info) ")):
+        a = row.get("simulate")
+        ratio = a / b if a and b else None
+        ctx.goals.append({
+            "section": "fmi",
+            "goal": f"{info}FMU under FMPy (CVODE), {row['stack'].split()[1]} inputs, within "
+                    "3x of simulate (10 s run)",
+            "met": None if ratio is None else ratio < 3.0,
+            "value": "not measured" if ratio is None else
+            f"{ratio:.2f}x ({a:.3f} s vs {b:.3f} s)",
+            "note": next((n for n in row.get("notes") or [] if "deviation" in n), "")})
     return rows
 
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--stack", choices=("fmu", "featherbond"), required=True)
-    sys.exit(worker(ap.parse_args().stack))
+    ap.add_argument("--dt", type=float, default=DT_FAITHFUL)
+    a = ap.parse_args()
+    sys.exit(worker(a.stack, a.dt))

@@ -58,3 +58,78 @@ def test_vehicle_fmu_under_a_gust_input_table_matches_vehicle_simulate(case):
         close(got[info.variables[o]], ref[o])
         moved += float(np.ptp(np.asarray(ref[o]))) > 0
     assert moved > 0  # the gust drives the outputs, so the comparison has something to see
+
+
+def _open_fmu(path, version: int, nx: int):
+    """An instance of the FMU in continuous-time mode, through FMPy's low-level classes."""
+    from ctypes import c_double
+
+    from fmpy import extract, read_model_description
+
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(str(path))
+    ident = md.modelExchange.modelIdentifier
+    if version == 3:
+        from fmpy.fmi3 import FMU3Model
+
+        fmu = FMU3Model(guid=md.instantiationToken, unzipDirectory=unzipped,
+                        modelIdentifier=ident, instanceName="check")
+        fmu.instantiate()
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.enterContinuousTimeMode()
+        set_, get = fmu.setFloat64, fmu.getFloat64
+        deriv = fmu.getContinuousStateDerivatives
+    else:
+        from fmpy.fmi2 import FMU2Model
+
+        fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=ident,
+                        instanceName="check")
+        fmu.instantiate()
+        fmu.setupExperiment()
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.enterContinuousTimeMode()
+        set_, get = fmu.setReal, fmu.getReal
+        deriv = fmu.getDerivatives
+    return fmu, vr, set_, get, deriv, nx, c_double
+
+
+def _check_point(model, info, path, version, rng):
+    x = model.x0 + rng.normal(scale=0.1, size=model.n_states)
+    u = model.system.u0 + rng.normal(scale=1.0, size=len(model.inputs))
+    p = model.param_values * (1 + 0.05 * rng.random(len(model.params)))
+    t = 0.37
+    nx = model.n_states
+    fmu, vr, set_, get, deriv, nx, c_double = _open_fmu(path, version, nx)
+    try:
+        if len(model.params):
+            set_([vr[info.parameters[n]] for n in model.params], list(p))
+        if len(model.inputs):
+            set_([vr[info.inputs[n]] for n in model.inputs], list(u))
+        fmu.setTime(t)
+        fmu.setContinuousStates((c_double * nx)(*x), nx)
+        dx = (c_double * nx)()
+        deriv(dx, nx)
+        y = get([vr[info.outputs[n]] for n in model.outputs])
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+    want = model.with_params(dict(zip(model.params, p, strict=True)))
+    np.testing.assert_allclose(np.array(dx[:]), want.rhs(x, u, t), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(np.array(y), want.output(x, u, t), rtol=1e-12, atol=1e-12)
+
+
+def test_vehicle_fmu_equations_are_the_compiled_functions_at_a_random_point(case):
+    """f and g of the FMU (C from CasADi) against the CompiledModel's, at random states,
+    inputs and parameters: the same numbers to rounding."""
+    v, _gust, _ref, path, info = case
+    _check_point(v.model, info, path, 3, np.random.default_rng(13))
+
+
+def test_vehicle_fmi2_fmu_equations_are_the_compiled_functions(tmp_path):
+    v = Vehicle.build(feathers_per_wing=1)
+    path = tmp_path / "vehicle1_fmi2.fmu"
+    info = export_fmu(v.model, path, fmi_version=2)
+    _check_point(v.model, info, path, 2, np.random.default_rng(2))
