@@ -161,3 +161,31 @@ def test_a_parameter_and_an_output_of_one_name_get_distinct_fmi_names(exported):
     assert v["R"].causality == "output" and v["R_parameter"].causality == "parameter"
     got = run_fmu(path, "me", 1.0, ["R"], start_values={"R_parameter": 250.0})
     assert np.allclose(got["R"], 250.0)
+
+
+def two_masses_on_a_stiffness_field() -> fb.BondGraph:
+    """Two masses on a 2-port stiffness field: its states ``q_K.1``, ``q_K.2`` have parts
+    that are not identifiers, so their FMI names are quoted."""
+    g = fb.BondGraph("two_mass")
+    for i, m in ((1, 1.0), (2, 2.0)):
+        g.add(fb.One(f"v{i}"))
+        g.add(fb.I(f"m{i}", m, initial=0.3 * i * m))
+        g.connect(f"v{i}", f"m{i}")
+    g.add(fb.CF("K", [[5.0, -3.0], [-3.0, 3.0]]))
+    g.connect("v1", "K.1")
+    g.connect("v2", "K.2")
+    g.output("v1", "m1.f")
+    return g
+
+
+@pytest.mark.parametrize("version", [3, 2])
+def test_field_states_get_quoted_names_that_validate_and_simulate(exported, version):
+    model = compiled(two_masses_on_a_stiffness_field())
+    assert "q_K.1" in model.states
+    path = exported("two_mass", model, fmi_version=version, kind="me")
+    assert validate_fmu(str(path)) == []
+    names = {v.name for v in fmpy.read_model_description(str(path)).modelVariables}
+    assert {"q_K.'1'", "der(q_K.'1')"} <= names
+    got = run_fmu(path, "me", 3.0, ["v1"])
+    ref = fb.simulate(model, (0.0, 3.0), t_eval=got["time"], rtol=1e-11, atol=1e-13)
+    close(got["v1"], ref["v1"])
