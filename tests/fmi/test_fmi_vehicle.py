@@ -68,7 +68,7 @@ def _open_fmu(path, version: int, nx: int):
 
     md = read_model_description(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    unzipped = extract(str(path))
+    unzipped = extract(str(path), unzipdir=str(path) + ".unzipped")
     ident = md.modelExchange.modelIdentifier
     if version == 3:
         from fmpy.fmi3 import FMU3Model

@@ -349,6 +349,13 @@ class _Plan:
     def _attrs(self, **kw: Any) -> str:
         return "".join(f" {k}={quoteattr(str(v))}" for k, v in kw.items() if v is not None)
 
+    def _units_and_experiment(self) -> str:
+        """UnitDefinitions (every unit a variable names) and DefaultExperiment, the same
+        elements in FMI 2.0 and 3.0."""
+        units = "".join(f"    <Unit{self._attrs(name=u)}/>\n" for u in self.units())
+        out = f"  <UnitDefinitions>\n{units}  </UnitDefinitions>\n" if units else ""
+        return out + "  <DefaultExperiment" + self._attrs(startTime=0.0) + "/>\n"
+
     def _header(self) -> str:
         from .. import __version__
 
@@ -376,11 +383,7 @@ class _Plan:
                      ' canGetAndSetFMUState="false" canSerializeFMUState="false"'
                      ' providesDirectionalDerivatives="false"'
                      ' hasEventMode="false" providesIntermediateUpdate="false"/>\n')
-        if self.units():
-            L.append("  <UnitDefinitions>\n")
-            L += [f"    <Unit{self._attrs(name=u)}/>\n" for u in self.units()]
-            L.append("  </UnitDefinitions>\n")
-        L.append("  <DefaultExperiment" + self._attrs(startTime=0.0) + "/>\n")
+        L.append(self._units_and_experiment())
         L.append("  <ModelVariables>\n")
         L.append('    <Float64 name="time" valueReference="0" causality="independent"'
                  ' variability="continuous" description="time"/>\n')
@@ -432,11 +435,7 @@ class _Plan:
                      ' canGetAndSetFMUstate="false" canSerializeFMUstate="false"'
                      ' providesDirectionalDerivative="false">\n')
             L.append(f"    <SourceFiles>\n{files}    </SourceFiles>\n  </CoSimulation>\n")
-        if self.units():
-            L.append("  <UnitDefinitions>\n")
-            L += [f"    <Unit{self._attrs(name=u)}/>\n" for u in self.units()]
-            L.append("  </UnitDefinitions>\n")
-        L.append("  <DefaultExperiment" + self._attrs(startTime=0.0) + "/>\n")
+        L.append(self._units_and_experiment())
         L.append("  <ModelVariables>\n")
         by_vr = {v.vr: v for v in self.vars}
         for v in self.vars:
