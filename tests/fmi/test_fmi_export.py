@@ -189,3 +189,23 @@ def test_field_states_get_quoted_names_that_validate_and_simulate(exported, vers
     got = run_fmu(path, "me", 3.0, ["v1"])
     ref = fb.simulate(model, (0.0, 3.0), t_eval=got["time"], rtol=1e-11, atol=1e-13)
     close(got["v1"], ref["v1"])
+
+
+@pytest.mark.parametrize("version", [3, 2])
+def test_a_model_without_states_follows_ohms_law_from_the_input_table(exported, version):
+    """A stateless model (an input voltage on a 4 ohm resistor): i = u / 4 at every
+    communication point, the FMU's zero-length state vector included."""
+    g = fb.BondGraph("ohm")
+    g.input("u", 2.0, unit="V")
+    g.add(fb.MSe("S", "u"))
+    g.add(fb.R("R", 4.0))
+    g.connect("S", "R")
+    g.output("i", "R.f")
+    model = compiled(g)
+    assert model.n_states == 0
+    path = exported("ohm", model, fmi_version=version, kind="me")
+    assert validate_fmu(str(path)) == []
+    table = np.array([(0.0, 2.0), (0.5, 2.0), (0.5, 8.0), (1.0, 8.0)],
+                     dtype=[("time", float), ("u", float)])
+    got = run_fmu(path, "me", 1.0, ["i"], n=5, input=table)
+    np.testing.assert_allclose(got["i"], [0.5, 0.5, 2.0, 2.0, 2.0], rtol=1e-15)
