@@ -38,17 +38,22 @@ def test_vehicle_fmu_passes_fmpy_validation(case):
     assert validate_fmu(str(path)) == []
 
 
-def test_vehicle_fmu_under_a_gust_input_table_matches_vehicle_simulate(case):
-    v, gust, ref, path, info = case
-    model = v.model
+def _gust_table(model, gust: str, info) -> np.ndarray:
+    """Every input at its nominal value; ``gust`` steps to GUST at T_STEP."""
     names = list(model.inputs)
     t_tab = [0.0, T_STEP, T_STEP, T_END]
     cols = []
     for i, n in enumerate(names):
         u0 = float(model.system.u0[i])
         cols.append([u0, u0, GUST, GUST] if n == gust else [u0] * 4)
-    table = np.array(list(zip(t_tab, *cols, strict=True)),
-                     dtype=[("time", float)] + [(info.variables[n], float) for n in names])
+    return np.array(list(zip(t_tab, *cols, strict=True)),
+                    dtype=[("time", float)] + [(info.inputs[n], float) for n in names])
+
+
+def test_vehicle_fmu_under_a_gust_input_table_matches_vehicle_simulate(case):
+    v, gust, ref, path, info = case
+    model = v.model
+    table = _gust_table(model, gust, info)
     got = fmpy.simulate_fmu(str(path), stop_time=T_END, output_interval=T_END / 50,
                             relative_tolerance=1e-10, input=table, record_events=False,
                             output=[info.variables[o] for o in model.outputs])
@@ -58,6 +63,27 @@ def test_vehicle_fmu_under_a_gust_input_table_matches_vehicle_simulate(case):
         close(got[info.variables[o]], ref[o])
         moved += float(np.ptp(np.asarray(ref[o]))) > 0
     assert moved > 0  # the gust drives the outputs, so the comparison has something to see
+
+
+def test_vehicle_fmi2_co_simulation_under_the_gust_table_matches_vehicle_simulate(case,
+                                                                                 tmp_path):
+    """The FMU integrating itself (Dormand-Prince 5(4)), FMI 2.0 as Simulink reads it."""
+    v, gust, ref, _path, _info = case
+    path = tmp_path / "vehicle8_cs2.fmu"
+    peak = np.max(np.abs(np.asarray(ref.y)), axis=1)
+    info = export_fmu(v.model, path, kind="cs", fmi_version=2,
+                      nominals=np.where(peak > 0, peak, 1.0))
+    assert validate_fmu(str(path)) == []
+    got = fmpy.simulate_fmu(str(path), stop_time=T_END, output_interval=T_END / 50,
+                            relative_tolerance=1e-10, input=_gust_table(v.model, gust, info),
+                            output=[info.outputs[o] for o in v.model.outputs])
+    # at the step's own instant FMPy records the outputs before it sets the new input (an
+    # output fed through from the gust shows the old value there); everywhere else the
+    # same as simulate
+    keep = ~np.isclose(got["time"], T_STEP)
+    assert keep.sum() == len(keep) - 1
+    for o in v.model.outputs:
+        close(got[info.outputs[o]][keep], np.asarray(ref[o])[keep])
 
 
 def _open_fmu(path, version: int, nx: int):
