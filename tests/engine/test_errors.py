@@ -223,7 +223,7 @@ def test_non_finite_element_value():
 
 
 def test_unknown_element_type():
-    with pytest.raises(fb.ParameterError, match=r"'X'.*unknown element type 'Q'"):
+    with pytest.raises(fb.UnknownElementError, match=r"'X'.*unknown element type 'Q'"):
         fb.make_element("Q", "X")
 
 

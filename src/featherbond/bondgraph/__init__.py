@@ -44,11 +44,12 @@ from .errors import (
     ParameterError,
     SimulationError,
     UnconnectedPortError,
+    UndeclaredInputWarning,
     UnknownElementError,
 )
 from .graph import BondGraph, flatten
 from .inputs import SignalInput
-from .io import dump_model, load_model, save_model
+from .io import dump_model, load_model, loads, save_model
 from .linearize import LinearModel, finite_difference_jacobians, linearize
 from .simulate import (
     SOLVERS,
@@ -71,5 +72,5 @@ __all__ = [
     "CompiledModel", "compile_model", "LinearModel", "linearize", "finite_difference_jacobians",
     "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",
     "simulate", "DrawingError", "dot_available", "draw_svg", "to_graphviz", "dump_model",
-    "load_model", "save_model", "SignalInput",
+    "load_model", "save_model", "SignalInput", "UndeclaredInputWarning", "loads",
 ]

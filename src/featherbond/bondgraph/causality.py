@@ -73,6 +73,9 @@ def assign_causality(flat: FlatModel) -> Causality:
     nb = len(flat.bonds)
     cause: list[int | None] = [None] * nb
     origin = [""] * nb
+    # per bond, the element whose own causal need started the propagation that set it
+    root = [""] * nb
+    current = [""]  # the element whose need is being propagated now
     elems = flat.elements
 
     def other(bond: int, path: str) -> str:
@@ -86,16 +89,21 @@ def assign_causality(flat: FlatModel) -> Causality:
         if cur is None:
             cause[bond] = want
             origin[bond] = by
+            root[bond] = current[0] or by
             queue.append(flat.bonds[bond].tail[0])
             queue.append(flat.bonds[bond].head[0])
             return
         if cur != want:
             bname = flat.bonds[bond].name
+            first = root[bond]
+            because = f" (propagating the causality of {first})" \
+                if first and first not in (origin[bond], by) else ""
             raise CausalityConflictError(
                 f"causality conflict on bond {bname}: {by} requires that {path} "
                 f"{'imposes' if imposes else 'receives'} its effort, but {origin[bond]} "
-                f"already decided the opposite",
-                elements=sorted({path, by, origin[bond], other(bond, path)}), bonds=[bname])
+                f"already decided the opposite{because}",
+                elements=sorted({path, by, origin[bond], other(bond, path), first} - {""}),
+                bonds=[bname])
 
     def imp(path: str, bond: int) -> bool | None:
         c = cause[bond]
@@ -160,6 +168,7 @@ def assign_causality(flat: FlatModel) -> Causality:
     for path, fe in elems.items():
         if fe.kind in fixed:
             q: deque[str] = deque()
+            current[0] = path
             set_imposes(path, fe.ports[0], fixed[fe.kind], path, q)
             propagate(q)
     # 2. storage, preferred integral causality
@@ -170,6 +179,7 @@ def assign_causality(flat: FlatModel) -> Causality:
             s = imp(path, fe.ports[0])
             if s is None:
                 q = deque()
+                current[0] = path
                 set_imposes(path, fe.ports[0], want, path, q)
                 propagate(q)
     for path, fe in elems.items():  # multiport storage fields: integral on every port
@@ -178,6 +188,7 @@ def assign_causality(flat: FlatModel) -> Causality:
             for b in fe.ports:
                 if imp(path, b) is None:
                     q = deque()
+                    current[0] = path
                     set_imposes(path, b, want, path, q)
                     propagate(q)
     for path, fe in elems.items():
@@ -194,6 +205,7 @@ def assign_causality(flat: FlatModel) -> Causality:
             for b in fe.ports:
                 if imp(path, b) is None:
                     q = deque()
+                    current[0] = path
                     set_imposes(path, b, True, path, q)
                     propagate(q)
             arbitrary.append(path)
@@ -202,6 +214,7 @@ def assign_causality(flat: FlatModel) -> Causality:
             el = fe.element
             resist = not (el.law is None and el.law_f is not None)
             q = deque()
+            current[0] = path
             set_imposes(path, fe.ports[0], resist, path, q)
             propagate(q)
             arbitrary.append(path)
@@ -210,6 +223,7 @@ def assign_causality(flat: FlatModel) -> Causality:
         if c is None:
             fb = flat.bonds[i]
             q = deque()
+            current[0] = ""
             set_imposes(fb.tail[0], i, True, f"arbitrary choice on bond {fb.name}", q)
             propagate(q)
             arbitrary.append(fb.name)

@@ -12,7 +12,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .equations import EquationSystem
+from .equations import EquationSystem, rule_violated
 from .errors import ParameterError, UnknownElementError
 
 
@@ -96,8 +96,9 @@ class CompiledModel:
             if not math.isfinite(fv):
                 raise ParameterError(f"parameter {name} = {v!r} is not finite", parameter=name)
             rule = self.system.positive_params.get(name)
-            if rule == "must be positive" and fv <= 0 or rule == "must not be negative" and fv < 0:
-                raise ParameterError(f"parameter {name} = {fv:g} {rule}", parameter=name)
+            if rule is not None and rule_violated(rule, fv):
+                raise ParameterError(f"parameter {name} = {fv:g} {rule}", parameter=name,
+                                     elements=[name.rsplit(".", 1)[0]])
             new[self.system.params.index(name)] = fv
         out = CompiledModel(self.system, new, self.f, self.g, self.jac_x, self.jac_u, self._bonds)
         return out

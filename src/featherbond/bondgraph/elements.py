@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from .errors import ParameterError
+from .errors import ParameterError, UnknownElementError
 from .expr import Expr, parse
 
 # Kinds of element
@@ -176,8 +176,14 @@ class Sf(_Simple):
 
 class MSe(_Simple):
     """Modulated effort source. Either ``effort=expr`` (of ``t``, inputs and any signal)
-    or ``input=name``: a named external input of the model (the default when neither is
-    given is an input named after the element)."""
+    or ``input=name``: a named external input of the model.
+
+    When neither is given (``MSe("V")``), the source reads an input named after the
+    element (``V``), created silently with nominal value 0: a simulation that does not
+    set it in ``inputs=`` and a linearization without ``u0`` use 0.
+    :meth:`BondGraph.validate` warns (:class:`UndeclaredInputWarning`) about such inputs;
+    declare them with :meth:`BondGraph.input` to give a nominal value and silence it.
+    """
 
     KIND, PNAME = "MSe", "effort"
 
@@ -355,13 +361,19 @@ MAIN_PARAM: dict[str, str | None] = {
 
 
 def make_element(kind: str, name: str, **kw: Any) -> Element:
-    """Build an element by its kind (``"I"``, ``"0"``, ``"MTF"`` ...)."""
+    """Build an element by its kind (``"I"``, ``"0"``, ``"MTF"`` ...).
+
+    Raises
+    ------
+    UnknownElementError
+        For a kind that is not an element type (the message lists the known ones).
+    """
     try:
         cls = ELEMENT_TYPES[kind]
-    except KeyError:
-        raise ParameterError(
+    except (KeyError, TypeError):
+        raise UnknownElementError(
             f"element {name!r}: unknown element type {kind!r}; known: {', '.join(ALL_KINDS)}",
-            parameter=f"{name}.type", elements=[name]) from None
+            elements=[name]) from None
     return cls(name, **kw)
 
 

@@ -427,6 +427,16 @@ class _Derivation:
         self.param_memo[key] = out
         return out
 
+    def divides_by(self, fe: FlatElement, pname: str, m: Any) -> None:
+        """Record that the equations divide by a two-port's modulus: a zero value is then
+        refused (at derive time and by ``with_params``), naming the element."""
+        full = f"{fe.path}.{pname}"
+        if full in self.positive:
+            return
+        self.positive[full] = "must not be zero (the equations divide by it in this causality)"
+        if full not in self.param_values:  # an expression: checked where it is constant
+            self._derived_params.append((full, m))
+
     def evaluate(self, text: Any, scope: Scope, where: str,
                  local: dict[str, Any] | None = None) -> Any:
         expr = parse(text, where=where)
@@ -598,13 +608,15 @@ class _Derivation:
         if k in TWO_PORTS:
             p0, p1 = fe.ports
             s0, s1 = self.sigma(path, p0), self.sigma(path, p1)
-            m = self.element_param(fe, "ratio" if k in ("TF", "GY") else "modulus")
+            pname = "ratio" if k in ("TF", "GY") else "modulus"
+            m = self.element_param(fe, pname)
             at0 = bond == p0
             if k in ("TF", "MTF"):
                 if self.imposes(path, p0):  # e0 = m e1 ; f1 = m f0
                     if kind == "e" and at0:
                         return m * self.get(("e", p1))
                     return s1 * m * s0 * self.get(("f", p0))
+                self.divides_by(fe, pname, m)
                 if kind == "e":  # e1 = e0 / m
                     return self.get(("e", p0)) / m
                 return s0 * s1 * self.get(("f", p1)) / m
@@ -612,6 +624,7 @@ class _Derivation:
                 if at0:
                     return m * s1 * self.get(("f", p1))
                 return m * s0 * self.get(("f", p0))
+            self.divides_by(fe, pname, m)
             if at0:  # f0 = e1 / m
                 return s0 * self.get(("e", p1)) / m
             return s1 * self.get(("e", p0)) / m
@@ -899,6 +912,18 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
     return sysm
 
 
+def rule_violated(rule: str, v: float) -> bool:
+    """Whether value ``v`` breaks a parameter rule (``must be positive``, ``must not be
+    negative``, ``must not be zero ...``)."""
+    if rule.startswith("must be positive"):
+        return v <= 0
+    if rule.startswith("must not be negative"):
+        return v < 0
+    if rule.startswith("must not be zero"):
+        return v == 0
+    return False
+
+
 def _check_positive(sysm: EquationSystem) -> None:
     """Reject non-physical nominal values (negative mass, zero inductance).
 
@@ -925,8 +950,9 @@ def _check_positive(sysm: EquationSystem) -> None:
         checked += [(n, r, float(v)) for (n, r, _), v in zip(pending, nums, strict=True)]
     problems: list[str] = []
     for name, rule, v in checked:
-        bad = (v <= 0) if rule == "must be positive" else (v < 0)
-        if bad or not math.isfinite(v):
+        if not math.isfinite(v):
+            problems.append(f"{name} = {v:g} is not finite")
+        elif rule_violated(rule, v):
             problems.append(f"{name} = {v:g} {rule}")
     if problems:
         first = problems[0].split(" ")[0]

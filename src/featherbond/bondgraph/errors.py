@@ -96,6 +96,11 @@ class ModelFileError(BondGraphError):
         self.line = line
 
 
+class UndeclaredInputWarning(UserWarning):
+    """An input created implicitly (``MSe("V")``) and never declared with a nominal value:
+    runs that do not set it use 0. Issued by ``BondGraph.validate()``."""
+
+
 class SimulationError(BondGraphError):
     """Raised only on request (``SimulationResult.raise_for_status``); solvers report status."""
 

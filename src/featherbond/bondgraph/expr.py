@@ -18,7 +18,9 @@ differentiation) and SymPy (printing, LaTeX).
 from __future__ import annotations
 
 import ast
+import functools
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -55,11 +57,14 @@ class Expr:
         The source text.
     names : frozenset of str
         Free (possibly dotted) names used by the expression.
+    where : str
+        Who owns it (element or parameter name), for messages.
     """
 
     text: str
     tree: ast.AST = field(repr=False, compare=False)
     names: frozenset[str] = field(compare=False)
+    where: str = field(default="", compare=False)
 
     def evaluate(self, resolve: Callable[[str], Any], backend: Backend) -> Any:
         """Evaluate with ``resolve(name)`` giving the value of each free name."""
@@ -69,8 +74,26 @@ class Expr:
         return self.text
 
 
+#: Longest expression text accepted (characters); machine-generated laws of large models
+#: stay far below it.
+MAX_CHARS = 20_000_000
+
+
+def _quote(text: str, limit: int = 160) -> str:
+    """The text for a message: ``repr`` of it, shortened in the middle when long."""
+    if len(text) <= limit:
+        return repr(text)
+    half = limit // 2
+    return repr(text[:half] + " ... " + text[-half:]) + f" ({len(text)} characters)"
+
+
 def parse(text: str | float | int | Expr, *, where: str = "") -> Expr:
     """Parse ``text`` into an :class:`Expr`, rejecting anything unsafe.
+
+    Expressions of any length are accepted (the checker and the evaluator are
+    iterative): long machine-generated laws, with hundreds of thousands of terms, parse.
+    Arithmetic on literal numbers that cannot give a finite number (``1/0``,
+    ``R0*(1/(2-2))``, ``10**400``, ``log(0)``) is refused here, naming the owner.
 
     Parameters
     ----------
@@ -78,28 +101,154 @@ def parse(text: str | float | int | Expr, *, where: str = "") -> Expr:
         The expression. Numbers are accepted and turned into constant expressions.
     where : str
         Who owns the expression (an element or parameter name), used in error messages.
+
+    Raises
+    ------
+    ExpressionError
+        Naming ``where``, the text and what is wrong.
     """
     if isinstance(text, Expr):
         return text
+    if isinstance(text, str):
+        return _parse_text(text, where)
     if isinstance(text, bool):
         raise ExpressionError(f"{where}: a boolean is not an expression")
     if isinstance(text, (int, float)):
         if not math.isfinite(float(text)):
             raise ExpressionError(f"{where}: non-finite number {text!r}")
         text = repr(float(text))
-    if not isinstance(text, str) or not text.strip():
+    if not isinstance(text, str):
         raise ExpressionError(f"{where}: expected an expression string, got {text!r}")
+    return _parse_text(text, where)
+
+
+@functools.lru_cache(maxsize=4096)
+def _parse_text(text: str, where: str) -> Expr:
+    """:func:`parse` of a string, cached (an :class:`Expr` is immutable): a model's laws
+    are parsed once however often the derivation evaluates them."""
+    if not text.strip():
+        raise ExpressionError(f"{where}: expected an expression string, got {text!r}")
+    if len(text) > MAX_CHARS:
+        raise ExpressionError(f"{where}: expression of {len(text)} characters is longer than "
+                              f"the limit {MAX_CHARS}")
+    body = text.strip()
+    tree: ast.AST
     try:
-        tree = ast.parse(text.strip(), mode="eval")
+        tree = ast.parse(body, mode="eval").body
     except SyntaxError as exc:
-        raise ExpressionError(f"{where}: cannot parse {text!r}: {exc.msg}") from None
+        if "too many nested" not in str(exc.msg):
+            raise ExpressionError(f"{where}: cannot parse {_quote(text)}: {exc.msg}") from None
+        tree = _parse_long(body, where)
+    except (RecursionError, MemoryError):
+        # Python's own parser refuses very deep trees: read the safe grammar ourselves
+        tree = _parse_long(body, where)
     names: set[str] = set()
-    _check(tree.body, text, where, names, allow_compare=False)
-    return Expr(text.strip(), tree.body, frozenset(names))
+    _check(tree, text, where, names)
+    return Expr(body, tree, frozenset(names), where)
 
 
-def _check(node: ast.AST, text: str, where: str, names: set[str], allow_compare: bool) -> None:
-    bad = f"{where}: {text!r}: "
+def _children(node: ast.AST) -> tuple[ast.AST, ...]:
+    if isinstance(node, ast.BinOp):
+        return (node.left, node.right)
+    if isinstance(node, ast.UnaryOp):
+        return (node.operand,)
+    if isinstance(node, ast.Compare):
+        return (node.left, *node.comparators)
+    if isinstance(node, ast.Call):
+        return tuple(node.args)
+    return ()
+
+
+_CONST_FUNCS: dict[str, Callable[..., float]] = {
+    "sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
+    "acos": math.acos, "atan": math.atan, "atan2": math.atan2, "sinh": math.sinh,
+    "cosh": math.cosh, "tanh": math.tanh, "exp": math.exp, "log": math.log,
+    "sqrt": math.sqrt, "abs": abs, "sign": lambda v: float((v > 0) - (v < 0)),
+    "min": min, "max": max, "if_else": lambda c, a, b: a if c else b,
+}
+_OPSYM = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
+
+
+def _fold(node: ast.AST, args: list[float | None], bad: str) -> float | None:
+    """The value of a node whose operands are all constants, else ``None``; arithmetic
+    that cannot give a finite real number is an :class:`ExpressionError`."""
+    if isinstance(node, ast.Constant):
+        try:
+            c = float(node.value)  # type: ignore[arg-type]
+        except OverflowError:
+            raise ExpressionError(bad + f"the number {str(node.value)[:40]} is too large "
+                                  f"(not a finite float)") from None
+        if not math.isfinite(c):
+            raise ExpressionError(bad + f"non-finite number {node.value!r}")
+        return c
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Div) and args[1] == 0.0:
+        left = "..." if args[0] is None else repr(args[0])
+        raise ExpressionError(bad + f"division by zero ({left} / 0): the value is not finite")
+    if not args or any(a is None for a in args):
+        return None
+    xs = [float(a) for a in args if a is not None]
+    what = "a constant sub-expression"
+    v: Any
+    try:
+        if isinstance(node, ast.BinOp):
+            a, b = xs
+            what = f"{a!r} {_OPSYM[type(node.op)]} {b!r}"
+            if isinstance(node.op, ast.Add):
+                v = a + b
+            elif isinstance(node.op, ast.Sub):
+                v = a - b
+            elif isinstance(node.op, ast.Mult):
+                v = a * b
+            elif isinstance(node.op, ast.Div):
+                v = a / b
+            else:
+                v = a**b
+        elif isinstance(node, ast.UnaryOp):
+            what = repr(xs[0])
+            v = -xs[0] if isinstance(node.op, ast.USub) else xs[0]
+        elif isinstance(node, ast.Compare):
+            a, b = xs
+            cmp = node.ops[0]
+            v = float(a < b if isinstance(cmp, ast.Lt) else a <= b if isinstance(cmp, ast.LtE)
+                      else a > b if isinstance(cmp, ast.Gt) else a >= b)
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+            what = f"{node.func.id}({', '.join(repr(a) for a in xs)})"
+            v = _CONST_FUNCS[node.func.id](*xs)
+        else:  # pragma: no cover - _check admits nothing else
+            return None
+    except ZeroDivisionError:
+        raise ExpressionError(bad + f"division by zero in {what}: the value is not "
+                              f"finite") from None
+    except OverflowError:
+        raise ExpressionError(bad + f"{what} overflows: the value is not finite") from None
+    except ValueError:
+        raise ExpressionError(bad + f"{what} is undefined (outside the function's "
+                              f"domain)") from None
+    if isinstance(v, complex) or not math.isfinite(float(v)):
+        raise ExpressionError(bad + f"{what} is not a finite real number")
+    return float(v)
+
+
+def _check(tree: ast.AST, text: str, where: str, names: set[str]) -> None:
+    """Admit only the safe grammar (iteratively: any depth) and fold literal arithmetic."""
+    bad = f"{where}: {_quote(text)}: "
+    stack: list[tuple[ast.AST, bool, bool]] = [(tree, False, False)]
+    const: dict[int, float | None] = {}
+    while stack:
+        node, allow_compare, done = stack.pop()
+        kids = _children(node)
+        if done:
+            const[id(node)] = _fold(node, [const.pop(id(k), None) for k in kids], bad)
+            continue
+        _check_node(node, bad, names, allow_compare)
+        stack.append((node, allow_compare, True))
+        is_if = isinstance(node, ast.Call) and isinstance(node.func, ast.Name) \
+            and node.func.id == "if_else"
+        for i in range(len(kids) - 1, -1, -1):
+            stack.append((kids[i], is_if and i == 0, False))
+
+
+def _check_node(node: ast.AST, bad: str, names: set[str], allow_compare: bool) -> None:
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
             raise ExpressionError(bad + f"constant {node.value!r} is not a number")
@@ -115,33 +264,151 @@ def _check(node: ast.AST, text: str, where: str, names: set[str], allow_compare:
     if isinstance(node, ast.BinOp):
         if not isinstance(node.op, _BINOPS):
             raise ExpressionError(bad + f"operator {type(node.op).__name__} is not allowed")
-        _check(node.left, text, where, names, False)
-        _check(node.right, text, where, names, False)
         return
     if isinstance(node, ast.UnaryOp):
         if not isinstance(node.op, (ast.USub, ast.UAdd)):
             raise ExpressionError(bad + f"operator {type(node.op).__name__} is not allowed")
-        _check(node.operand, text, where, names, False)
         return
     if isinstance(node, ast.Compare):
         if not allow_compare or len(node.ops) != 1 or not isinstance(node.ops[0], _CMPOPS):
             raise ExpressionError(bad + "a comparison may only be the condition of if_else")
-        _check(node.left, text, where, names, False)
-        _check(node.comparators[0], text, where, names, False)
         return
     if isinstance(node, ast.Call):
         fname = node.func.id if isinstance(node.func, ast.Name) else None
         if fname not in FUNCTIONS:
             raise ExpressionError(
-                bad + f"unknown function {ast.unparse(node.func)!r}; "
+                bad + f"unknown function {ast.unparse(node.func)[:80]!r}; "
                 f"allowed: {', '.join(sorted(FUNCTIONS))}"
             )
         if node.keywords or len(node.args) != FUNCTIONS[fname]:
             raise ExpressionError(bad + f"{fname} takes {FUNCTIONS[fname]} positional argument(s)")
-        for i, arg in enumerate(node.args):
-            _check(arg, text, where, names, allow_compare=(fname == "if_else" and i == 0))
         return
     raise ExpressionError(bad + f"{type(node).__name__} is not allowed in an expression")
+
+
+# -- a parser for very long expressions (Python's refuses deep trees) ----------------------
+_TOKEN = re.compile(r"""
+    \s*(?:
+      (?P<num>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)
+    | (?P<name>[A-Za-z_][A-Za-z_0-9]*(?:\s*\.\s*[A-Za-z_][A-Za-z_0-9]*)*)
+    | (?P<op>\*\*|<=|>=|[-+*/<>(),])
+    )""", re.VERBOSE)
+_BIN = {"+": (2, ast.Add), "-": (2, ast.Sub), "*": (3, ast.Mult), "/": (3, ast.Div),
+        "**": (5, ast.Pow)}
+_CMP = {"<": ast.Lt, "<=": ast.LtE, ">": ast.Gt, ">=": ast.GtE}
+_UNARY_PREC = 4
+
+
+def _parse_long(text: str, where: str) -> ast.expr:
+    """Shunting-yard parse of the safe grammar into :mod:`ast` nodes, without recursion."""
+    bad = f"{where}: cannot parse {_quote(text)}: "
+    out: list[ast.expr] = []
+    ops: list[tuple[str, Any]] = []  # ("bin", sym) ("un", sym) ("(", None) ("call", [name, n])
+
+    def reduce_top() -> None:
+        kind, val = ops.pop()
+        try:
+            if kind == "un":
+                out.append(ast.UnaryOp(op=ast.USub() if val == "-" else ast.UAdd(),
+                                       operand=out.pop()))
+            elif val in _CMP:
+                right, left = out.pop(), out.pop()
+                out.append(ast.Compare(left=left, ops=[_CMP[val]()], comparators=[right]))
+            else:
+                right, left = out.pop(), out.pop()
+                out.append(ast.BinOp(left=left, op=_BIN[val][1](), right=right))
+        except IndexError:
+            raise ExpressionError(bad + f"operator {val!r} lacks an operand") from None
+
+    def prec(entry: tuple[str, Any]) -> int:
+        kind, val = entry
+        if kind == "un":
+            return _UNARY_PREC
+        return 1 if val in _CMP else _BIN[val][0]
+
+    pos, n, expect_operand = 0, len(text), True
+    while pos < n:
+        m = _TOKEN.match(text, pos)
+        if m is None or m.end() == pos:
+            rest = text[pos:].strip()
+            if not rest:
+                break
+            raise ExpressionError(bad + f"unexpected {rest[:20]!r}")
+        pos = m.end()
+        if m.group("num") is not None:
+            if not expect_operand:
+                raise ExpressionError(bad + f"unexpected number {m.group('num')!r}")
+            lit = m.group("num")
+            out.append(ast.Constant(value=int(lit) if lit.isdigit() else float(lit)))
+            expect_operand = False
+        elif m.group("name") is not None:
+            if not expect_operand:
+                raise ExpressionError(bad + f"unexpected name {m.group('name')!r}")
+            name = re.sub(r"\s+", "", m.group("name"))
+            nxt = _TOKEN.match(text, pos)
+            if nxt is not None and nxt.group("op") == "(":
+                pos = nxt.end()
+                ops.append(("call", [name, 0, out.__len__()]))
+                ops.append(("(", None))
+                expect_operand = True
+                continue
+            node: ast.expr = ast.Name(id=name.split(".")[0])
+            for part in name.split(".")[1:]:
+                node = ast.Attribute(value=node, attr=part)
+            out.append(node)
+            expect_operand = False
+        else:
+            op = m.group("op")
+            if op == "(":
+                if not expect_operand:
+                    raise ExpressionError(bad + "unexpected '('")
+                ops.append(("(", None))
+            elif op in (")", ","):
+                if expect_operand and not (op == ")" and ops and ops[-1][0] == "("
+                                           and len(ops) > 1 and ops[-2][0] == "call"
+                                           and len(out) == ops[-2][1][2]):
+                    raise ExpressionError(bad + f"unexpected {op!r}")
+                while ops and ops[-1][0] != "(":
+                    reduce_top()
+                if not ops:
+                    raise ExpressionError(bad + f"unbalanced {op!r}")
+                if op == ",":
+                    if len(ops) < 2 or ops[-2][0] != "call":
+                        raise ExpressionError(bad + "',' outside a function call")
+                    expect_operand = True
+                    continue
+                ops.pop()  # the "("
+                if ops and ops[-1][0] == "call":
+                    fname, _, base = ops.pop()[1]
+                    args = out[base:]
+                    del out[base:]
+                    func: ast.expr = ast.Name(id=fname.split(".")[0])
+                    for part in fname.split(".")[1:]:
+                        func = ast.Attribute(value=func, attr=part)
+                    out.append(ast.Call(func=func, args=args, keywords=[]))
+                expect_operand = False
+            elif expect_operand:
+                if op not in ("+", "-"):
+                    raise ExpressionError(bad + f"unexpected {op!r}")
+                ops.append(("un", op))
+            else:
+                entry = ("bin", op)
+                p = prec(entry)
+                right_assoc = op == "**"
+                while ops and ops[-1][0] in ("bin", "un") and (
+                        prec(ops[-1]) > p or (prec(ops[-1]) == p and not right_assoc)):
+                    reduce_top()
+                ops.append(entry)
+                expect_operand = True
+    if expect_operand:
+        raise ExpressionError(bad + "unexpected end")
+    while ops:
+        if ops[-1][0] in ("(", "call"):
+            raise ExpressionError(bad + "unbalanced '('")
+        reduce_top()
+    if len(out) != 1:  # pragma: no cover - the grammar above leaves one tree
+        raise ExpressionError(bad + "malformed")
+    return out[0]
 
 
 class Backend:
@@ -211,18 +478,38 @@ class SympyBackend(Backend):
 
 
 class _Walker:
+    """Evaluates a checked tree bottom-up with an explicit stack (any depth)."""
+
     def __init__(self, resolve: Callable[[str], Any], backend: Backend, text: str):
         self.resolve = resolve
         self.backend = backend
         self.text = text
 
-    def visit(self, node: ast.AST) -> Any:
-        if isinstance(node, ast.Constant):
-            return self.backend.constant(float(node.value))  # type: ignore[arg-type]
-        if isinstance(node, (ast.Name, ast.Attribute)):
-            return self.resolve(_dotted(node) or "")
+    def visit(self, tree: ast.AST) -> Any:
+        vals: dict[int, Any] = {}
+        stack: list[tuple[ast.AST, bool]] = [(tree, False)]
+        while stack:
+            node, done = stack.pop()
+            kids = _children(node)
+            if not done:
+                if isinstance(node, ast.Constant):
+                    vals[id(node)] = self.backend.constant(float(node.value))  # type: ignore[arg-type]
+                elif isinstance(node, (ast.Name, ast.Attribute)):
+                    vals[id(node)] = self.resolve(_dotted(node) or "")
+                elif kids:
+                    stack.append((node, True))
+                    stack.extend((k, False) for k in reversed(kids))
+                else:
+                    raise ExpressionError(f"{self.text!r}: cannot evaluate "
+                                          f"{type(node).__name__}")
+                continue
+            args = [vals.pop(id(k)) for k in kids]
+            vals[id(node)] = self._combine(node, args)
+        return vals[id(tree)]
+
+    def _combine(self, node: ast.AST, args: list[Any]) -> Any:
         if isinstance(node, ast.BinOp):
-            a, b = self.visit(node.left), self.visit(node.right)
+            a, b = args
             op = node.op
             if isinstance(op, ast.Add):
                 return a + b
@@ -234,15 +521,10 @@ class _Walker:
                 return a / b
             return a**b
         if isinstance(node, ast.UnaryOp):
-            v = self.visit(node.operand)
-            return -v if isinstance(node.op, ast.USub) else v
+            return -args[0] if isinstance(node.op, ast.USub) else args[0]
         if isinstance(node, ast.Compare):
-            return self.backend.compare(
-                node.ops[0], self.visit(node.left), self.visit(node.comparators[0])
-            )
-        if isinstance(node, ast.Call):
-            assert isinstance(node.func, ast.Name)  # guaranteed by parse()
-            args = [self.visit(a) for a in node.args]
+            return self.backend.compare(node.ops[0], args[0], args[1])
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
             return self.backend.functions[node.func.id](*args)
         raise ExpressionError(f"{self.text!r}: cannot evaluate {type(node).__name__}")
 

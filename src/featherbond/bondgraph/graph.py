@@ -34,6 +34,7 @@ from .errors import (
     ModelValidationError,
     ParameterError,
     UnconnectedPortError,
+    UndeclaredInputWarning,
     UnknownElementError,
 )
 from .expr import Expr, parse
@@ -255,6 +256,8 @@ class BondGraph:
         except BondGraphError as exc:  # pragma: no cover - flatten collects
             problems.append(exc)
             flat = None
+        if flat is not None:
+            _warn_undeclared_inputs(flat)
         if flat is not None and not problems:
             from .causality import assign_causality
 
@@ -275,6 +278,22 @@ class BondGraph:
     def __repr__(self) -> str:
         return (f"BondGraph({self.name!r}: {len(self.elements)} elements, "
                 f"{len(self.instances)} instances, {len(self.bonds)} bonds)")
+
+
+def _warn_undeclared_inputs(flat: FlatModel) -> None:
+    """Warn about modulated sources reading an input that no graph declares."""
+    import warnings
+
+    for path, fe in flat.elements.items():
+        el = fe.element
+        if fe.kind in ("MSe", "MSf") and el.input is not None \
+                and el.input not in fe.scope.graph.inputs:
+            full = fe.scope.full(el.input)
+            warnings.warn(
+                f"{fe.kind} {path} reads input {full!r}, which is not declared: it is created "
+                f"with nominal value 0, so a run that does not set inputs={{{full!r}: ...}} "
+                f"applies 0 (declare it with BondGraph.input({el.input!r}, default) to give "
+                f"a nominal value)", UndeclaredInputWarning, stacklevel=3)
 
 
 # ---------------------------------------------------------------------------------------
@@ -468,12 +487,27 @@ def flatten(graph: BondGraph, collect: list[BondGraphError] | None = None) -> Fl
             except BondGraphError as exc:
                 problem(exc)
         for el in sc.graph.elements.values():
-            for key, val in el.params.items():
+            texts = dict(el.params)
+            texts.update({k: v for k, v in (("law", el.law), ("law_f", el.law_f))
+                          if v is not None})
+            for key, val in texts.items():
                 try:
                     parse(val, where=f"{sc.full(el.name)}.{key}")
                 except ExpressionError as exc:
                     exc.elements = (sc.full(el.name),)
                     problem(exc)
+        # parameters, signals, outputs and integrators given as expressions
+        declared = [(f"parameter {sc.full(n)}", p.value) for n, p in sc.graph.parameters.items()
+                    if isinstance(p.value, str)]
+        declared += [(sc.full(n), v) for n, v in sc.graph.signals.items()]
+        declared += [(sc.full(n), v) for n, v in sc.graph.outputs.items()]
+        declared += [(sc.full(n), v[0]) for n, v in sc.graph.integrators.items()]
+        for where, val in declared:
+            try:
+                parse(val, where=where)
+            except ExpressionError as exc:
+                exc.elements = (where.split(" ")[-1],)
+                problem(exc)
     return FlatModel(graph.name, root, elems, bonds, scopes)
 
 

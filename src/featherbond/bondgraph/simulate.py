@@ -54,7 +54,10 @@ class SimulationResult:
     ----------
     t : ndarray, shape (n_t,)
     y : ndarray, shape (n_states, n_t)
-        States (SciPy's naming); ``x`` is an alias.
+        The **states**, as in SciPy's ``solve_ivp`` (``y`` is SciPy's name for the
+        solution); ``x`` is the same array under the control-theory name. The model's
+        outputs (the ``y`` of ``y = g(x, u)`` in the docs) are :attr:`outputs`, never
+        ``y``.
     outputs : ndarray, shape (n_outputs, n_t)
         Evaluated from the states on first access (``None`` given: computed lazily).
     u : ndarray, shape (n_inputs, n_t)
@@ -112,20 +115,35 @@ class SimulationResult:
             raise SimulationError(self.message)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """Any signal by name: a state, output, input, ``e:BOND``, ``f:BOND``, ``P:BOND``."""
+        """Any signal by name: a state, output, input, ``e:BOND``, ``f:BOND``, ``P:BOND``.
+
+        A state may also be named by its element or integrator (``theta`` for the state
+        ``x_theta``, ``m`` for ``p_m``), as expressions name it.
+        """
         if name in self.output_names:
             return self.outputs[self.output_names.index(name)]
         if name in self.state_names:
             return self.y[self.state_names.index(name)]
         if name in self.input_names:
             return self.u[self.input_names.index(name)]
+        if self.model is not None and name[:2] not in ("e:", "f:", "P:"):
+            try:
+                return self.y[self.model.state_index(name)]
+            except UnknownElementError:
+                pass
         if name[:2] in ("e:", "f:", "P:") and self.model is not None:
             e, f = self.bond_signals()
             names = self.model.system.bond_names
             if name[2:] in names:
                 i = names.index(name[2:])
                 return {"e": e[i], "f": f[i], "P": e[i] * f[i]}[name[0]]
-        raise UnknownElementError(f"no signal {name!r} in this result")
+        def brief(xs: list[str]) -> str:
+            return ", ".join(xs[:8]) + (" ..." if len(xs) > 8 else "") if xs else "none"
+
+        raise UnknownElementError(
+            f"no signal {name!r} in this result; states: {brief(self.state_names)}; "
+            f"outputs: {brief(self.output_names)}; inputs: {brief(self.input_names)}",
+            elements=[name])
 
     def bond_signals(self) -> tuple[np.ndarray, np.ndarray]:
         """Efforts and flows of every bond over time, shape (n_bonds, n_t) each."""
