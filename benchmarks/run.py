@@ -56,9 +56,9 @@ BGT_DEFAULT_MAX_N = 16  # BGT takes ~19 s at N=16, ~290 s at N=64: N=64 only wit
 # Measured earlier on this kind of machine (2 cores), used when BGT N=64 is not run.
 BGT_REFERENCE_DERIVE = {4: 1.2, 16: 19.0, 64: 290.0}
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-PHASES = ("build", "derive", "compile", "simulate")
+PHASES = ("build", "derive", "compile", "simulate", "repeat")
 COLUMNS = ("section", "stack", "N", "states", "build s", "derive s", "compile s",
-           "simulate s", "peak MiB", "status")
+           "simulate s", "repeat s", "peak MiB", "status")
 AGREE_RTOL = 1e-3  # final states of two stacks "agree" within this (relative to max |x|)
 
 
@@ -216,7 +216,7 @@ class Context:
             states: int | None = None, status: str = "ok", **extra) -> dict:
         r = {"section": section_name, "stack": stack, "n": n, "states": states,
              "build": None, "derive": None, "compile": None, "simulate": None,
-             "peak_mib": None, "status": status}
+             "repeat": None, "peak_mib": None, "status": status}
         r.update(extra)
         return r
 
@@ -284,10 +284,13 @@ def featherbond_worker(n: int) -> int:
         timer.start("compile")
         model = compile_model(system)
         timer.stop()
+        grid = np.linspace(0.0, T_END, N_OUT)
         timer.start("simulate")
-        res = simulate(model, (0.0, T_END), t_eval=np.linspace(0.0, T_END, N_OUT),
-                       rtol=RTOL, atol=ATOL)
+        res = simulate(model, (0.0, T_END), t_eval=grid, rtol=RTOL, atol=ATOL)
         timer.stop()
+        # a repeated run of the same model (shooting, sweeps): the integrator is reused
+        timer.repeat("repeat", lambda: simulate(model, (0.0, T_END), t_eval=grid,
+                                                rtol=RTOL, atol=ATOL))
     except Exception as exc:  # noqa: BLE001
         result("featherbond", n, 0, timer, status=f"failed: {type(exc).__name__}: {exc}"[:200])
         return 0
@@ -492,6 +495,26 @@ def _chain_goals(ctx: Context, rows: list[dict], sizes: list[int]) -> None:
     else:
         add(name, None, "not measured")
 
+    # 3b. a repeated simulate (same model, new run) within 1.3x of CasADi's integrator call
+    for n in (64, 512):
+        f_rep = _get(rows, "featherbond", n, "repeat")
+        c_sim = _get(rows, "casadi", n, "simulate")
+        c_rep = _get(rows, "casadi", n, "repeat")
+        gname = f"repeated simulate within 1.3x of the CasADi integrator call at N={n}"
+        if f_rep is None or not c_sim:
+            add(gname, None, "not measured")
+            continue
+        ratio = f_rep / c_sim
+        note = "featherbond repeat column / casadi simulate column (one call)"
+        if c_rep:
+            note += f"; vs casadi's own repeated call: {f_rep / c_rep:.2f}x"
+        add(gname, ratio <= 1.3, f"{ratio:.2f}x ({f_rep:.4g} s / {c_sim:.4g} s)", note)
+    first = [(n, _get(rows, "featherbond", n, "simulate"), _get(rows, "featherbond", n,
+                                                                  "repeat")) for n in sizes]
+    pairs = [f"N={n}: {a / b:.1f}x" for n, a, b in first if a and b]
+    if pairs:
+        add("(info) featherbond first simulate / repeated simulate", None, ", ".join(pairs))
+
     # 4. cost roughly linear in N: fitted exponents (N >= 16, fixed overheads hide N=4)
     for stack in ("featherbond", "casadi", "bgt"):
         for phase in ("derive", "simulate"):
@@ -533,7 +556,7 @@ def table_lines(rows: list[dict]) -> list[str]:
             r["status"],
         ])
     widths = [max(len(c[i]) for c in cells) for i in range(len(COLUMNS))]
-    right = {2, 3, 4, 5, 6, 7, 8}
+    right = {2, 3, 4, 5, 6, 7, 8, 9}
 
     def fmt(c: list[str]) -> str:
         return "  ".join(c[i].rjust(widths[i]) if i in right else c[i].ljust(widths[i])

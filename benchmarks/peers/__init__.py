@@ -34,7 +34,9 @@ N_OUT = 201  # output grid 0, 0.05, ..., 10
 RTOL = 1e-6
 ATOL = 1e-9
 
-PHASES = ("build", "derive", "compile", "simulate")
+PHASES = ("build", "derive", "compile", "simulate", "repeat")
+#: how many further runs the "repeat" phase takes the median of
+REPEAT_CALLS = 5
 
 
 def single_thread() -> None:
@@ -80,6 +82,21 @@ class Timer:
         self.seconds[self._phase] = dt
         emit({"event": "phase", "phase": self._phase, "seconds": dt})
         return dt
+
+    def repeat(self, phase: str, fn, calls: int = REPEAT_CALLS) -> float:
+        """Time ``fn()`` ``calls`` times and record the median (wall and CPU) as ``phase``."""
+        emit({"event": "start", "phase": phase})
+        wall, cpu = [], []
+        for _ in range(calls):
+            c0, t0 = time.process_time(), time.perf_counter()
+            fn()
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        med = sorted(wall)[len(wall) // 2]
+        self.seconds[phase] = med
+        self.cpu_seconds[phase] = sorted(cpu)[len(cpu) // 2]
+        emit({"event": "phase", "phase": phase, "seconds": med})
+        return med
 
 
 def fingerprint(values: Iterable[float]) -> list[float]:

@@ -9,6 +9,7 @@ build     the symbols: states ``x = [p_1..p_N, q_0..q_{N-1}]`` (``casadi.SX.sym`
 derive    the explicit ODE expressions ``xdot = f(x)`` written out by hand
 compile   ``casadi.integrator("F", "cvodes", ..., 0.0, tgrid, opts)``
 simulate  one call of the integrator from x(0) = 0 on the 201-point grid 0..10 s
+repeat    the median of 5 further calls of the same integrator
 """
 
 from __future__ import annotations
@@ -86,6 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     timer.start("simulate")
     out = integ(x0=np.zeros(2 * n))
     timer.stop()
+    timer.repeat("repeat", lambda: integ(x0=np.zeros(2 * n)))
 
     xf = np.asarray(out["xf"])
     status = "ok" if xf.shape == (2 * n, N_OUT) and np.all(np.isfinite(xf)) else "failed"

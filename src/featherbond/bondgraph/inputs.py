@@ -35,6 +35,7 @@ Any spec object may also offer ``breakpoints()`` (times, s) and ``shortest_featu
 from __future__ import annotations
 
 import ast
+import hashlib
 import inspect
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -140,6 +141,13 @@ class InputPlan:
     max_step: float
     reads_states: bool
     why: dict[str, str] = field(default_factory=dict)
+    #: symbols standing for the inputs given as numbers (``as_params=True``), and their
+    #: values: a run changes them without changing the equations
+    num_syms: Any = None
+    num_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the structure of the inputs (what the equations look like), or ``None`` when it
+    #: cannot be told cheaply: equal keys give equal equations
+    key: tuple | None = None
 
 
 # ---------------------------------------------------------------------------------------
@@ -285,8 +293,9 @@ class _Sampler:
 
 
 def _sampled(fn: Callable[..., Any], name: str, t0: float, t1: float, dt: float,
-             extra: Sequence[float]) -> tuple[Any, list[float]]:
-    """A linear interpolant of ``fn`` with its jumps located; returns (u(t) SX fn, jumps)."""
+             extra: Sequence[float]) -> tuple[Any, list[float], str]:
+    """A linear interpolant of ``fn`` with its jumps located; returns (u(t) SX fn, jumps,
+    a digest of the samples)."""
     sampler = _Sampler(fn, name)
     # the samples are aligned on the first stated breakpoint (a sampled record's first
     # sample), so a signal that is linear between its own samples is reproduced exactly
@@ -332,7 +341,9 @@ def _sampled(fn: Callable[..., Any], name: str, t0: float, t1: float, dt: float,
         keep = np.concatenate([[True], np.diff(kt) > 0])
         ts, vals = kt[keep], kv[keep]
     interp = ca.interpolant(f"u_{abs(hash(name))}", "linear", [ts], vals)
-    return interp, jumps
+    digest = hashlib.sha1(np.ascontiguousarray(ts).tobytes()
+                          + np.ascontiguousarray(vals).tobytes()).hexdigest()
+    return interp, jumps, digest
 
 
 def _feedback_callable(spec: Any) -> bool:
@@ -348,7 +359,7 @@ def _feedback_callable(spec: Any) -> bool:
 
 
 def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: float,
-                input_dt: float | None = None) -> InputPlan:
+                input_dt: float | None = None, as_params: bool = False) -> InputPlan:
     """Resolve the input specs of a run into one expression, breakpoints and a step bound.
 
     Parameters
@@ -363,6 +374,9 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
         Sampling interval of callables without an exact expression (default: the
         callable's own ``shortest_feature()`` if it states one, else ``(t1 - t0) / 4000``,
         at least 1e-4 s). The solver's step is bounded by it.
+    as_params : bool
+        Inputs given as numbers become symbols (``plan.num_syms``, values in
+        ``plan.num_values``), so runs that differ only in those numbers share equations.
 
     Raises
     ------
@@ -392,7 +406,14 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
     bps: list[float] = []
     step = math.inf
     why: dict[str, str] = {}
-    shared: dict[int, tuple[Any, list[float], float]] = {}
+    shared: dict[int, tuple[Any, list[float], float, str]] = {}
+    num_syms: list[Any] = []
+    num_vals: list[float] = []
+    key: list[Any] | None = []
+
+    def note(*part: Any) -> None:
+        if key is not None:
+            key.append(part)
 
     def add_string(text: str, name: str) -> tuple[Any, list[float]]:
         ex = parse(text, where=f"input {name}")
@@ -409,11 +430,20 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
         if isinstance(spec, (int, float, np.floating, np.integer)):
             if not math.isfinite(float(spec)):
                 raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)
-            items.append(ca.SX(float(spec)))
+            if as_params:
+                sym = ca.SX.sym(f"input_{name}")
+                num_syms.append(sym)
+                num_vals.append(float(spec))
+                items.append(sym)
+                note("num")
+            else:
+                items.append(ca.SX(float(spec)))
+                note("const", float(spec))
             continue
         if isinstance(spec, str):
             val, roots = add_string(spec, name)
             items.append(val)
+            note("str", spec)
             bps += roots
             gaps = np.diff(np.unique(roots))
             if gaps.size and gaps.min() > 0:
@@ -442,6 +472,8 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
                                      f"not the model's ({', '.join(map(str, extra))}); build "
                                      f"from the mapping it is given", parameter=name)
             items.append(val)
+            if key is not None:
+                key = None if ca.n_nodes(val) > 20000 else key + [("sig", str(val))]
             bps += list(spec.breakpoints)
             if spec.max_step is not None:
                 step = min(step, spec.max_step)
@@ -454,6 +486,7 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
                 # an exact expression of t offered by the signal itself (e.g. a 1-cos gust)
                 val, roots = add_string(expr_text, name)
                 items.append(val)
+                note("str", expr_text)
                 bps += roots + stated_bps
                 step = min(step, stated_step)
                 why[name] = f"exact expression of {type(spec).__name__}"
@@ -465,16 +498,17 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
                     f"SignalInput(build, reads=(...)) instead, which enters the Jacobian "
                     f"exactly, or a callable u(t) of time only", parameter=name)
             if id(spec) in shared:
-                val, jumps, dt = shared[id(spec)]
+                val, jumps, dt, digest = shared[id(spec)]
             else:
                 # a signal that states its shortest feature (a sampled record's spacing)
                 # is sampled at it, unless input_dt asks for finer
                 dt = stated_step if math.isfinite(stated_step) and not dt_given else \
                     min(float(input_dt), stated_step)
-                interp, jumps = _sampled(spec, name, t0, t1, dt, stated_bps)
+                interp, jumps, digest = _sampled(spec, name, t0, t1, dt, stated_bps)
                 val = interp(s.t)
-                shared[id(spec)] = (val, jumps, dt)
+                shared[id(spec)] = (val, jumps, dt, digest)
             items.append(val)
+            note("sampled", digest)
             bps += jumps + stated_bps
             step = min(step, dt)
             why[name] = f"sampled every {dt:.3g} s, {len(jumps)} jump(s) located"
@@ -490,4 +524,6 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
         if not merged or b - merged[-1] > tol:
             merged.append(b)
     reads = bool(s.x.numel()) and bool(ca.depends_on(expr, s.x)) if items else False
-    return InputPlan(expr, np.asarray(merged, dtype=float), step, reads, why)
+    syms = ca.vertcat(*num_syms) if num_syms else ca.SX(0, 1)
+    return InputPlan(expr, np.asarray(merged, dtype=float), step, reads, why, syms,
+                     np.asarray(num_vals, dtype=float), None if key is None else tuple(key))

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 import re
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -235,9 +236,31 @@ class Problem:
     max_steps: int
     quad: Any = None
     max_step: float = math.inf  # bound on the solver's step (the inputs' shortest feature)
+    #: integrators already built for these equations, by (t0, grid): reused, not rebuilt
+    cache: dict[Any, Any] | None = None
 
 
 _TFAIL = re.compile(r"[Aa]t t\s*=\s*([-+0-9.eE]+)")
+
+
+def _evaluate(F: Any, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """Call an integrator on ``pb`` writing straight into NumPy arrays (CasADi's function
+    buffer): converting a large ``DM`` result costs as much as a short integration."""
+    n = int(pb.x0.size)
+    x0 = np.ascontiguousarray(pb.x0, dtype=float)
+    p = np.ascontiguousarray(pb.p_value, dtype=float)
+    xf = np.zeros((n, k), order="F")
+    nq = int(pb.quad.numel()) if pb.quad is not None else 0
+    qf = np.zeros((nq, k), order="F") if pb.quad is not None else None
+    buf, run = F.buffer()
+    buf.set_arg(F.index_in("x0"), x0.data)
+    if p.size:
+        buf.set_arg(F.index_in("p"), p.data)
+    buf.set_res(F.index_out("xf"), xf.reshape(-1, order="F").data)
+    if qf is not None and nq:
+        buf.set_res(F.index_out("qf"), qf.reshape(-1, order="F").data)
+    run()
+    return xf, qf
 
 
 @register_solver
@@ -260,11 +283,16 @@ class CvodesBDF(Solver):
         return ca.integrator("sim", "cvodes", dae, float(pb.t_grid[0]), list(grid), opts)
 
     def _call(self, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
-        F = self._integrator(pb, pb.t_grid[1:k + 1])
-        r = F(x0=pb.x0, p=pb.p_value)
-        x = r["xf"].full()
-        q = r["qf"].full() if pb.quad is not None else None
-        return x, q
+        grid = pb.t_grid[1:k + 1]
+        F: Any
+        if pb.cache is None:
+            F = self._integrator(pb, grid)
+        else:
+            key = (float(pb.t_grid[0]), grid.tobytes())
+            F = pb.cache.get(key)
+            if F is None:
+                F = pb.cache[key] = self._integrator(pb, grid)
+        return _evaluate(F, pb, k)
 
     def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
         n = len(pb.t_grid) - 1
@@ -434,7 +462,7 @@ def _integrate(solver: Solver, pb: Problem, segments: list[np.ndarray], extra: A
     status, message, stats = 0, "finished", {}
     for k, seg in enumerate(segments):
         sub = Problem(pb.x, pb.t, pb.p, pb.ode, np.concatenate([pb.p_value, extra(seg)]), x0,
-                      seg, pb.rtol, pb.atol, pb.max_steps, pb.quad, pb.max_step)
+                      seg, pb.rtol, pb.atol, pb.max_steps, pb.quad, pb.max_step, pb.cache)
         t, x, status, message, st = solver.run(sub)
         first = 0 if k == 0 else 1
         ts.append(t[first:])
@@ -452,6 +480,71 @@ def _integrate(solver: Solver, pb: Problem, segments: list[np.ndarray], extra: A
     if qs:
         stats["quad"] = np.hstack(qs)
     return np.concatenate(ts), np.hstack(xs), status, message, stats
+
+
+_CACHE_SIZE = 32  # prepared run structures kept per model
+
+
+@dataclass
+class _Prepared:
+    """The equations of one run structure, ready for the solver, and its integrators."""
+
+    x: Any
+    p: Any
+    ode: Any
+    quad: Any
+    atol: float
+    scale: np.ndarray | None
+    n_seg: int
+    integrators: dict[Any, Any] = field(default_factory=dict)
+    ufun: Any = None
+
+
+def _run_cache(system: Any) -> OrderedDict[Any, _Prepared]:
+    """The cache of prepared runs, kept on the equations (shared by ``with_params``)."""
+    cache = system.__dict__.get("_run_cache")
+    if cache is None:
+        cache = OrderedDict()
+        system.__dict__["_run_cache"] = cache
+    return cache
+
+
+def _prepare(s: Any, plan: Any, atol_in: np.ndarray, quad_in: Any) -> _Prepared:
+    """Substitute the inputs into the equations, add the segment parameters and scale the
+    states for per-state tolerances."""
+    uexpr = plan.expr
+    seg_syms = ca.SX(0, 1)
+    if plan.breakpoints.size and s.u.numel():
+        # inside a segment [a, b] the inputs are read strictly inside it: at its ends they
+        # take their one-sided limits (an implicit step ending at a jump must not see the
+        # value after the jump)
+        a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
+        d = 1e-7 * (b_sym - a_sym)
+        t_in = ca.fmin(ca.fmax(s.t, a_sym + d), b_sym - d)
+        uexpr = ca.substitute(uexpr, s.t, t_in)
+        seg_syms = ca.vertcat(a_sym, b_sym)
+    if s.u.numel():
+        ode = ca.substitute(s.f, s.u, uexpr)
+        quad = ca.substitute(quad_in, s.u, uexpr) if quad_in is not None else None
+    else:
+        ode, quad = s.f, quad_in
+    atol_arr = atol_in if atol_in.size == s.n_states and atol_in.ndim == 1 else \
+        np.broadcast_to(atol_in.ravel()[:1], (s.n_states,))
+    scale = None
+    if atol_arr.size and np.ptp(atol_arr) > 0:
+        ref = float(atol_arr.min())
+        scale = atol_arr / ref
+        xs = ca.SX.sym("xs", s.n_states)
+        ode = ca.substitute(ode, s.x, xs * scale) / scale
+        if quad is not None:
+            quad = ca.substitute(quad, s.x, xs * scale)
+        xsym, a_scalar = xs, ref
+    else:
+        xsym = s.x
+        a_scalar = float(atol_arr[0]) if atol_arr.size else \
+            float(atol_in.ravel()[0]) if atol_in.size else 1e-9
+    return _Prepared(xsym, ca.vertcat(s.p, plan.num_syms, seg_syms), ode, quad, a_scalar,
+                     scale, int(seg_syms.numel()))
 
 
 def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = None,
@@ -530,49 +623,36 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
             xv[model.state_index(k)] = float(v)
     elif x0 is not None:
         xv = np.asarray(x0, dtype=float).reshape(s.n_states)
-    plan = plan_inputs(model, inputs, t0, float(grid[-1]), input_dt)
-    uexpr = plan.expr
+    plan = plan_inputs(model, inputs, t0, float(grid[-1]), input_dt, as_params=True)
     step = min(plan.max_step, float(max_step) if max_step is not None else math.inf)
-    seg_syms = ca.SX(0, 1)
-    if plan.breakpoints.size and s.u.numel():
-        # inside a segment [a, b] the inputs are read strictly inside it: at its ends they
-        # take their one-sided limits (an implicit step ending at a jump must not see the
-        # value after the jump)
-        a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
-        d = 1e-7 * (b_sym - a_sym)
-        t_in = ca.fmin(ca.fmax(s.t, a_sym + d), b_sym - d)
-        uexpr = ca.substitute(uexpr, s.t, t_in)
-        seg_syms = ca.vertcat(a_sym, b_sym)
-    if s.u.numel():
-        ode = ca.substitute(s.f, s.u, uexpr)
-        quad = ca.substitute(_quad, s.u, uexpr) if _quad is not None else None
-    else:
-        ode, quad = s.f, _quad
     atol_in = np.asarray(atol, dtype=float)
-    atol_arr = atol_in if atol_in.size == s.n_states and atol_in.ndim == 1 else \
-        np.broadcast_to(atol_in.ravel()[:1], (s.n_states,))
-    scale = None
-    if atol_arr.size and np.ptp(atol_arr) > 0:
-        ref = float(atol_arr.min())
-        scale = atol_arr / ref
-        xs = ca.SX.sym("xs", s.n_states)
-        ode = ca.substitute(ode, s.x, xs * scale) / scale
-        if quad is not None:
-            quad = ca.substitute(quad, s.x, xs * scale)
-        xsym, xinit, a_scalar = xs, xv / scale, ref
-    else:
-        xsym, xinit = s.x, xv
-        a_scalar = float(atol_arr[0]) if atol_arr.size else \
-            float(atol_in.ravel()[0]) if atol_in.size else 1e-9
-    pb = Problem(xsym, s.t, ca.vertcat(s.p, seg_syms), ode, model.param_values, xinit, grid,
-                 rtol, a_scalar, max_steps, quad, step)
+    # the prepared equations and their integrators are kept on the model's equations and
+    # reused by every run of the same structure: only p, x0 and the input numbers change
+    key = None if plan.key is None or _quad is not None else (
+        method, float(rtol), atol_in.tobytes(), atol_in.shape, int(max_steps), step,
+        plan.key, plan.breakpoints.tobytes())
+    cache = _run_cache(s)
+    prep = cache.get(key) if key is not None else None
+    if prep is None:
+        prep = _prepare(s, plan, atol_in, _quad)
+        if key is not None:
+            cache[key] = prep
+            while len(cache) > _CACHE_SIZE:
+                cache.popitem(last=False)
+    elif key is not None:
+        cache.move_to_end(key)
+    scale = prep.scale
+    xinit = xv / scale if scale is not None else xv
+    p_run = np.concatenate([model.param_values, plan.num_values])
+    pb = Problem(prep.x, s.t, prep.p, prep.ode, p_run, xinit, grid, rtol, prep.atol,
+                 max_steps, prep.quad, step, prep.integrators if key is not None else None)
     solver = SOLVERS[method]()
     if s.n_states == 0:  # a purely algebraic model: nothing to integrate
         stats: dict[str, Any] = {}
         t, x, status, message = grid, np.zeros((0, grid.size)), 0, "no states"
     else:
         segs = _segments(grid, plan.breakpoints)
-        n_seg = seg_syms.numel()
+        n_seg = prep.n_seg
         t, x, status, message, stats = _integrate(
             solver, pb, segs, lambda seg: np.array([seg[0], seg[-1]])[:n_seg])
         # keep the output times only (the breakpoints were integration stops)
@@ -599,8 +679,10 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         if "quad" in stats:
             stats["quad"] = stats["quad"][:, 1:]
     if s.u.numel():
-        ufun = ca.Function("u", [s.x, s.t, s.p], [plan.expr]).map(t.size)
-        u = ufun(x, t[None, :], model.param_values).full().reshape(len(s.inputs), t.size)
+        if prep.ufun is None:
+            prep.ufun = ca.Function("u", [s.x, s.t, ca.vertcat(s.p, plan.num_syms)],
+                                    [plan.expr])
+        u = prep.ufun.map(t.size)(x, t[None, :], p_run).full().reshape(len(s.inputs), t.size)
     else:
         u = np.zeros((0, t.size))
     res = SimulationResult(t=t, y=x, _outputs=None, u=u, state_names=list(s.states),
