@@ -504,7 +504,12 @@ class _Walker:
                                           f"{type(node).__name__}")
                 continue
             args = [vals.pop(id(k)) for k in kids]
-            vals[id(node)] = self._combine(node, args)
+            try:
+                vals[id(node)] = self._combine(node, args)
+            except (ZeroDivisionError, OverflowError) as exc:
+                # plain numbers met at evaluation (names bound to numbers)
+                raise ExpressionError(f"{_quote(self.text)}: {exc}: the value is not "
+                                      f"finite") from None
         return vals[id(tree)]
 
     def _combine(self, node: ast.AST, args: list[Any]) -> Any:

@@ -647,9 +647,22 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     pb = Problem(prep.x, s.t, prep.p, prep.ode, p_run, xinit, grid, rtol, prep.atol,
                  max_steps, prep.quad, step, prep.integrators if key is not None else None)
     solver = SOLVERS[method]()
-    if s.n_states == 0:  # a purely algebraic model: nothing to integrate
-        stats: dict[str, Any] = {}
+    stats: dict[str, Any]
+    if s.n_states == 0 and pb.quad is None:  # a purely algebraic model: nothing to integrate
+        stats = {}
         t, x, status, message = grid, np.zeros((0, grid.size)), 0, "no states"
+    elif s.n_states == 0:
+        # only quadratures (an energy audit of an algebraic model): integrate them as states
+        qs = ca.SX.sym("quad", pb.quad.numel())
+        qpb = Problem(qs, s.t, pb.p, pb.quad, p_run, np.zeros(pb.quad.numel()), grid, rtol,
+                      prep.atol, max_steps, None, step, None)
+        segs = _segments(grid, plan.breakpoints)
+        t, q, status, message, stats = _integrate(
+            solver, qpb, segs, lambda seg: np.array([seg[0], seg[-1]])[:prep.n_seg])
+        keep = np.isin(t, grid)
+        t, x = t[keep], np.zeros((0, int(keep.sum())))
+        stats["quad"] = q[:, keep]
+        message = "no states; quadratures integrated" if status == 0 else message
     else:
         segs = _segments(grid, plan.breakpoints)
         n_seg = prep.n_seg
