@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 import re
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -54,7 +55,10 @@ class SimulationResult:
     ----------
     t : ndarray, shape (n_t,)
     y : ndarray, shape (n_states, n_t)
-        States (SciPy's naming); ``x`` is an alias.
+        The **states**, as in SciPy's ``solve_ivp`` (``y`` is SciPy's name for the
+        solution); ``x`` is the same array under the control-theory name. The model's
+        outputs (the ``y`` of ``y = g(x, u)`` in the docs) are :attr:`outputs`, never
+        ``y``.
     outputs : ndarray, shape (n_outputs, n_t)
         Evaluated from the states on first access (``None`` given: computed lazily).
     u : ndarray, shape (n_inputs, n_t)
@@ -112,20 +116,35 @@ class SimulationResult:
             raise SimulationError(self.message)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """Any signal by name: a state, output, input, ``e:BOND``, ``f:BOND``, ``P:BOND``."""
+        """Any signal by name: a state, output, input, ``e:BOND``, ``f:BOND``, ``P:BOND``.
+
+        A state may also be named by its element or integrator (``theta`` for the state
+        ``x_theta``, ``m`` for ``p_m``), as expressions name it.
+        """
         if name in self.output_names:
             return self.outputs[self.output_names.index(name)]
         if name in self.state_names:
             return self.y[self.state_names.index(name)]
         if name in self.input_names:
             return self.u[self.input_names.index(name)]
+        if self.model is not None and name[:2] not in ("e:", "f:", "P:"):
+            try:
+                return self.y[self.model.state_index(name)]
+            except UnknownElementError:
+                pass
         if name[:2] in ("e:", "f:", "P:") and self.model is not None:
             e, f = self.bond_signals()
             names = self.model.system.bond_names
             if name[2:] in names:
                 i = names.index(name[2:])
                 return {"e": e[i], "f": f[i], "P": e[i] * f[i]}[name[0]]
-        raise UnknownElementError(f"no signal {name!r} in this result")
+        def brief(xs: list[str]) -> str:
+            return ", ".join(xs[:8]) + (" ..." if len(xs) > 8 else "") if xs else "none"
+
+        raise UnknownElementError(
+            f"no signal {name!r} in this result; states: {brief(self.state_names)}; "
+            f"outputs: {brief(self.output_names)}; inputs: {brief(self.input_names)}",
+            elements=[name])
 
     def bond_signals(self) -> tuple[np.ndarray, np.ndarray]:
         """Efforts and flows of every bond over time, shape (n_bonds, n_t) each."""
@@ -217,9 +236,31 @@ class Problem:
     max_steps: int
     quad: Any = None
     max_step: float = math.inf  # bound on the solver's step (the inputs' shortest feature)
+    #: integrators already built for these equations, by (t0, grid): reused, not rebuilt
+    cache: dict[Any, Any] | None = None
 
 
 _TFAIL = re.compile(r"[Aa]t t\s*=\s*([-+0-9.eE]+)")
+
+
+def _evaluate(F: Any, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """Call an integrator on ``pb`` writing straight into NumPy arrays (CasADi's function
+    buffer): converting a large ``DM`` result costs as much as a short integration."""
+    n = int(pb.x0.size)
+    x0 = np.ascontiguousarray(pb.x0, dtype=float)
+    p = np.ascontiguousarray(pb.p_value, dtype=float)
+    xf = np.zeros((n, k), order="F")
+    nq = int(pb.quad.numel()) if pb.quad is not None else 0
+    qf = np.zeros((nq, k), order="F") if pb.quad is not None else None
+    buf, run = F.buffer()
+    buf.set_arg(F.index_in("x0"), x0.data)
+    if p.size:
+        buf.set_arg(F.index_in("p"), p.data)
+    buf.set_res(F.index_out("xf"), xf.reshape(-1, order="F").data)
+    if qf is not None and nq:
+        buf.set_res(F.index_out("qf"), qf.reshape(-1, order="F").data)
+    run()
+    return xf, qf
 
 
 @register_solver
@@ -242,11 +283,16 @@ class CvodesBDF(Solver):
         return ca.integrator("sim", "cvodes", dae, float(pb.t_grid[0]), list(grid), opts)
 
     def _call(self, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
-        F = self._integrator(pb, pb.t_grid[1:k + 1])
-        r = F(x0=pb.x0, p=pb.p_value)
-        x = r["xf"].full()
-        q = r["qf"].full() if pb.quad is not None else None
-        return x, q
+        grid = pb.t_grid[1:k + 1]
+        F: Any
+        if pb.cache is None:
+            F = self._integrator(pb, grid)
+        else:
+            key = (float(pb.t_grid[0]), grid.tobytes())
+            F = pb.cache.get(key)
+            if F is None:
+                F = pb.cache[key] = self._integrator(pb, grid)
+        return _evaluate(F, pb, k)
 
     def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
         n = len(pb.t_grid) - 1
@@ -416,7 +462,7 @@ def _integrate(solver: Solver, pb: Problem, segments: list[np.ndarray], extra: A
     status, message, stats = 0, "finished", {}
     for k, seg in enumerate(segments):
         sub = Problem(pb.x, pb.t, pb.p, pb.ode, np.concatenate([pb.p_value, extra(seg)]), x0,
-                      seg, pb.rtol, pb.atol, pb.max_steps, pb.quad, pb.max_step)
+                      seg, pb.rtol, pb.atol, pb.max_steps, pb.quad, pb.max_step, pb.cache)
         t, x, status, message, st = solver.run(sub)
         first = 0 if k == 0 else 1
         ts.append(t[first:])
@@ -434,6 +480,71 @@ def _integrate(solver: Solver, pb: Problem, segments: list[np.ndarray], extra: A
     if qs:
         stats["quad"] = np.hstack(qs)
     return np.concatenate(ts), np.hstack(xs), status, message, stats
+
+
+_CACHE_SIZE = 32  # prepared run structures kept per model
+
+
+@dataclass
+class _Prepared:
+    """The equations of one run structure, ready for the solver, and its integrators."""
+
+    x: Any
+    p: Any
+    ode: Any
+    quad: Any
+    atol: float
+    scale: np.ndarray | None
+    n_seg: int
+    integrators: dict[Any, Any] = field(default_factory=dict)
+    ufun: Any = None
+
+
+def _run_cache(system: Any) -> OrderedDict[Any, _Prepared]:
+    """The cache of prepared runs, kept on the equations (shared by ``with_params``)."""
+    cache = system.__dict__.get("_run_cache")
+    if cache is None:
+        cache = OrderedDict()
+        system.__dict__["_run_cache"] = cache
+    return cache
+
+
+def _prepare(s: Any, plan: Any, atol_in: np.ndarray, quad_in: Any) -> _Prepared:
+    """Substitute the inputs into the equations, add the segment parameters and scale the
+    states for per-state tolerances."""
+    uexpr = plan.expr
+    seg_syms = ca.SX(0, 1)
+    if plan.breakpoints.size and s.u.numel():
+        # inside a segment [a, b] the inputs are read strictly inside it: at its ends they
+        # take their one-sided limits (an implicit step ending at a jump must not see the
+        # value after the jump)
+        a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
+        d = 1e-7 * (b_sym - a_sym)
+        t_in = ca.fmin(ca.fmax(s.t, a_sym + d), b_sym - d)
+        uexpr = ca.substitute(uexpr, s.t, t_in)
+        seg_syms = ca.vertcat(a_sym, b_sym)
+    if s.u.numel():
+        ode = ca.substitute(s.f, s.u, uexpr)
+        quad = ca.substitute(quad_in, s.u, uexpr) if quad_in is not None else None
+    else:
+        ode, quad = s.f, quad_in
+    atol_arr = atol_in if atol_in.size == s.n_states and atol_in.ndim == 1 else \
+        np.broadcast_to(atol_in.ravel()[:1], (s.n_states,))
+    scale = None
+    if atol_arr.size and np.ptp(atol_arr) > 0:
+        ref = float(atol_arr.min())
+        scale = atol_arr / ref
+        xs = ca.SX.sym("xs", s.n_states)
+        ode = ca.substitute(ode, s.x, xs * scale) / scale
+        if quad is not None:
+            quad = ca.substitute(quad, s.x, xs * scale)
+        xsym, a_scalar = xs, ref
+    else:
+        xsym = s.x
+        a_scalar = float(atol_arr[0]) if atol_arr.size else \
+            float(atol_in.ravel()[0]) if atol_in.size else 1e-9
+    return _Prepared(xsym, ca.vertcat(s.p, plan.num_syms, seg_syms), ode, quad, a_scalar,
+                     scale, int(seg_syms.numel()))
 
 
 def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = None,
@@ -512,49 +623,49 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
             xv[model.state_index(k)] = float(v)
     elif x0 is not None:
         xv = np.asarray(x0, dtype=float).reshape(s.n_states)
-    plan = plan_inputs(model, inputs, t0, float(grid[-1]), input_dt)
-    uexpr = plan.expr
+    plan = plan_inputs(model, inputs, t0, float(grid[-1]), input_dt, as_params=True)
     step = min(plan.max_step, float(max_step) if max_step is not None else math.inf)
-    seg_syms = ca.SX(0, 1)
-    if plan.breakpoints.size and s.u.numel():
-        # inside a segment [a, b] the inputs are read strictly inside it: at its ends they
-        # take their one-sided limits (an implicit step ending at a jump must not see the
-        # value after the jump)
-        a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
-        d = 1e-7 * (b_sym - a_sym)
-        t_in = ca.fmin(ca.fmax(s.t, a_sym + d), b_sym - d)
-        uexpr = ca.substitute(uexpr, s.t, t_in)
-        seg_syms = ca.vertcat(a_sym, b_sym)
-    if s.u.numel():
-        ode = ca.substitute(s.f, s.u, uexpr)
-        quad = ca.substitute(_quad, s.u, uexpr) if _quad is not None else None
-    else:
-        ode, quad = s.f, _quad
     atol_in = np.asarray(atol, dtype=float)
-    atol_arr = atol_in if atol_in.size == s.n_states and atol_in.ndim == 1 else \
-        np.broadcast_to(atol_in.ravel()[:1], (s.n_states,))
-    scale = None
-    if atol_arr.size and np.ptp(atol_arr) > 0:
-        ref = float(atol_arr.min())
-        scale = atol_arr / ref
-        xs = ca.SX.sym("xs", s.n_states)
-        ode = ca.substitute(ode, s.x, xs * scale) / scale
-        if quad is not None:
-            quad = ca.substitute(quad, s.x, xs * scale)
-        xsym, xinit, a_scalar = xs, xv / scale, ref
-    else:
-        xsym, xinit = s.x, xv
-        a_scalar = float(atol_arr[0]) if atol_arr.size else \
-            float(atol_in.ravel()[0]) if atol_in.size else 1e-9
-    pb = Problem(xsym, s.t, ca.vertcat(s.p, seg_syms), ode, model.param_values, xinit, grid,
-                 rtol, a_scalar, max_steps, quad, step)
+    # the prepared equations and their integrators are kept on the model's equations and
+    # reused by every run of the same structure: only p, x0 and the input numbers change
+    key = None if plan.key is None or _quad is not None else (
+        method, float(rtol), atol_in.tobytes(), atol_in.shape, int(max_steps), step,
+        plan.key, plan.breakpoints.tobytes())
+    cache = _run_cache(s)
+    prep = cache.get(key) if key is not None else None
+    if prep is None:
+        prep = _prepare(s, plan, atol_in, _quad)
+        if key is not None:
+            cache[key] = prep
+            while len(cache) > _CACHE_SIZE:
+                cache.popitem(last=False)
+    elif key is not None:
+        cache.move_to_end(key)
+    scale = prep.scale
+    xinit = xv / scale if scale is not None else xv
+    p_run = np.concatenate([model.param_values, plan.num_values])
+    pb = Problem(prep.x, s.t, prep.p, prep.ode, p_run, xinit, grid, rtol, prep.atol,
+                 max_steps, prep.quad, step, prep.integrators if key is not None else None)
     solver = SOLVERS[method]()
-    if s.n_states == 0:  # a purely algebraic model: nothing to integrate
-        stats: dict[str, Any] = {}
+    stats: dict[str, Any]
+    if s.n_states == 0 and pb.quad is None:  # a purely algebraic model: nothing to integrate
+        stats = {}
         t, x, status, message = grid, np.zeros((0, grid.size)), 0, "no states"
+    elif s.n_states == 0:
+        # only quadratures (an energy audit of an algebraic model): integrate them as states
+        qs = ca.SX.sym("quad", pb.quad.numel())
+        qpb = Problem(qs, s.t, pb.p, pb.quad, p_run, np.zeros(pb.quad.numel()), grid, rtol,
+                      prep.atol, max_steps, None, step, None)
+        segs = _segments(grid, plan.breakpoints)
+        t, q, status, message, stats = _integrate(
+            solver, qpb, segs, lambda seg: np.array([seg[0], seg[-1]])[:prep.n_seg])
+        keep = np.isin(t, grid)
+        t, x = t[keep], np.zeros((0, int(keep.sum())))
+        stats["quad"] = q[:, keep]
+        message = "no states; quadratures integrated" if status == 0 else message
     else:
         segs = _segments(grid, plan.breakpoints)
-        n_seg = seg_syms.numel()
+        n_seg = prep.n_seg
         t, x, status, message, stats = _integrate(
             solver, pb, segs, lambda seg: np.array([seg[0], seg[-1]])[:n_seg])
         # keep the output times only (the breakpoints were integration stops)
@@ -581,8 +692,10 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         if "quad" in stats:
             stats["quad"] = stats["quad"][:, 1:]
     if s.u.numel():
-        ufun = ca.Function("u", [s.x, s.t, s.p], [plan.expr]).map(t.size)
-        u = ufun(x, t[None, :], model.param_values).full().reshape(len(s.inputs), t.size)
+        if prep.ufun is None:
+            prep.ufun = ca.Function("u", [s.x, s.t, ca.vertcat(s.p, plan.num_syms)],
+                                    [plan.expr])
+        u = prep.ufun.map(t.size)(x, t[None, :], p_run).full().reshape(len(s.inputs), t.size)
     else:
         u = np.zeros((0, t.size))
     res = SimulationResult(t=t, y=x, _outputs=None, u=u, state_names=list(s.states),
