@@ -144,19 +144,24 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .bondgraph import simulate
     from .studies.paper import PaperSetup
     from .uav import Vehicle
 
     p = _params_from(args)
-    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing)
+    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing, gravity=args.gravity)
     setup = PaperSetup(gust_amplitude=args.gust, gust_length_m=args.gust_length,
-                       gust_t_start=args.gust_start, duration=args.t_end)
-    inputs = v.gust_inputs(setup.gust(p), side=args.side) if args.gust else None
-    r = v.simulate(args.t_end, inputs=inputs, n_out=args.n_out)
+                       gust_t_start=args.gust_start, duration=args.t_end, gust_side=args.side,
+                       gust_front=args.front, gust_sweep_deg=args.sweep)
+    inputs = v.field_inputs(setup.field(p)) if args.gust else None
+    x0 = v.steady_flapping(t_warm=args.warm_up) if args.warm_up > 0 else None
+    r = simulate(v.model, (0.0, args.t_end), x0=x0, inputs=inputs, n_out=args.n_out,
+                 atol=v.atol())
     state = {0: "ok", -1: "solver failure", 1: "diverged"}.get(r.status, str(r.status))
     print(f"{v.system.n_states} states, {args.feathers_per_wing} feathers per wing, "
-          f"{args.t_end:g} s: {state} ({r.message}) in {r.wall_time:.2f} s")
-    for name in ("body.z", "body.roll", f"wing_{args.side}.load"):
+          f"gravity {args.gravity}, {args.t_end:g} s: {state} ({r.message}) in "
+          f"{r.wall_time:.2f} s")
+    for name in ("cm_z", "body.roll", f"wing_{args.side}.load"):
         y = np.asarray(r[name])
         print(f"  peak |{name}| = {float(np.max(np.abs(y))):.4g}")
     if args.out:
@@ -170,10 +175,17 @@ def cmd_linearize(args: argparse.Namespace) -> int:
     from .uav import Vehicle
 
     p = _params_from(args)
-    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing)
+    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing, gravity=args.gravity)
     inputs = args.inputs or v.controllable_inputs
     outputs = args.outputs or v.conjugate_outputs
-    lin = v.linearize(inputs=inputs, outputs=outputs)
+    if args.at is not None:
+        from .bondgraph import linearize
+
+        lin = linearize(v.model, inputs=inputs, outputs=outputs, at=args.at,
+                        simulate_options={"atol": v.atol()})
+        print(f"linearized at t = {args.at:g} s of a run from the initial state")
+    else:
+        lin = v.linearize(inputs=inputs, outputs=outputs)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     lin.save_npz(str(args.out))
     if args.mat:
@@ -364,9 +376,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=cmd_reproduce)
 
     s = sub.add_parser("simulate", help="simulate the vehicle under a 1-cosine gust",
-                       description="Simulate the vehicle under a 1-cosine gust on one wing "
-                                   "and print peak values; optionally write every signal "
-                                   "as CSV.")
+                       description="Simulate the vehicle, from steady flapping, under a "
+                                   "vertical 1-cosine gust field and print peak values; "
+                                   "optionally write every signal as CSV.")
     vehicle_opts(s)
     s.add_argument("--t-end", type=float, default=3.0, metavar="T",
                    help="end time, s (default %(default)s)")
@@ -377,18 +389,33 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--gust-start", type=float, default=0.5, metavar="T0",
                    help="gust onset, s (default %(default)s)")
     s.add_argument("--side", choices=("l", "r"), default="r",
-                   help="wing the gust hits (default %(default)s)")
+                   help="wing the gust reaches first (default %(default)s)")
+    s.add_argument("--front", choices=("swept", "side"), default="swept",
+                   help="'swept': the gust over the whole span, its front swept so it "
+                        "reaches --side first; 'side': only that side of the vehicle "
+                        "(default %(default)s)")
+    s.add_argument("--sweep", type=float, default=45.0, metavar="DEG",
+                   help="sweep of the swept front, deg (0: both wings at once; default "
+                        "%(default)s)")
+    s.add_argument("--gravity", choices=("balanced", "world"), default="balanced",
+                   help="'balanced': the paper's mean lift balances the weight; 'world': "
+                        "gravity on every mass, no lift (default %(default)s)")
+    s.add_argument("--warm-up", type=float, default=16.0, metavar="T",
+                   help="start from steady flapping reached after T s from rest (0: from "
+                        "rest; default %(default)s)")
     s.add_argument("--n-out", type=int, default=601, help="output points (default %(default)s)")
     s.add_argument("--out", "-o", type=Path, default=None, metavar="FILE.csv",
                    help="write every state, output and input as CSV")
     s.set_defaults(func=cmd_simulate)
 
-    lz = sub.add_parser("linearize", help="linearize at the initial state; write A, B, C, D",
-                        description="Linearize the vehicle at its initial state and nominal "
-                                    "inputs; write A, B, C, D and the state, input and "
-                                    "output names (npz, optionally MATLAB .mat). Default: "
-                                    "the controllable inputs and their conjugate outputs "
-                                    "(the paper's B and C).")
+    lz = sub.add_parser("linearize", help="linearize the vehicle; write A, B, C, D",
+                        description="Linearize the vehicle at its initial state (or, with "
+                                    "--at T, at the state a run from it reaches at T, as "
+                                    "20-SIM linearizes at the current simulation state) and "
+                                    "nominal inputs; write A, B, C, D and the state, input "
+                                    "and output names (npz, optionally MATLAB .mat). "
+                                    "Default: the controllable inputs and their conjugate "
+                                    "outputs (the paper's B and C).")
     vehicle_opts(lz)
     lz.add_argument("--out", "-o", type=Path, required=True, metavar="SS.npz",
                     help="output .npz file")
@@ -398,6 +425,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="input names (default: the controllable inputs)")
     lz.add_argument("--outputs", nargs="+", metavar="NAME", default=None,
                     help="output names (default: the conjugate outputs)")
+    lz.add_argument("--at", type=float, default=None, metavar="T",
+                    help="linearize at time T of a run from the initial state")
+    lz.add_argument("--gravity", choices=("balanced", "world"), default="world",
+                    help="gravity on every mass ('world', default) or balanced by the mean "
+                         "lift")
     lz.set_defaults(func=cmd_linearize)
 
     d = sub.add_parser("draw", help="draw a subsystem's bond graph as SVG (needs Graphviz)",

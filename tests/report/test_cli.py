@@ -46,7 +46,7 @@ def test_linearize_writes_npz_with_matching_shapes_and_names(tmp_path, capsys) -
     assert main(["linearize", "--feathers-per-wing", "1", "--out", str(out),
                  "--mat", str(mat)]) == 0
     d = np.load(out, allow_pickle=False)
-    n = 18 + 2 * 8
+    n = 17 + 2 * 8
     assert d["A"].shape == (n, n)
     assert d["B"].shape == (n, 2 + 4)
     assert d["C"].shape == (2 + 4, n)
@@ -92,14 +92,23 @@ def test_installed_script_prints_no_traceback_on_a_library_error() -> None:
 
 def test_simulate_writes_a_csv_of_every_signal(tmp_path, capsys) -> None:
     out = tmp_path / "run.csv"
-    assert main(["simulate", "-n", "1", "--t-end", "0.3", "--n-out", "31",
+    assert main(["simulate", "-n", "1", "--t-end", "0.3", "--n-out", "31", "--warm-up", "0",
                  "--out", str(out)]) == 0
     lines = out.read_text(encoding="utf-8").splitlines()
     assert lines[0].startswith("# status=0")
     header = lines[1].split(",")
-    assert header[0] == "t" and "body.z" in header and "wing_r.f1.coil_current" in header
+    assert header[0] == "t" and "cm_z" in header and "wing_r.f1.coil_current" in header
+    assert "wing_r.gust" in header  # the gust field as the wing met it
     assert len(lines) == 2 + 31
-    assert "peak |body.z|" in capsys.readouterr().out
+    assert "peak |cm_z|" in capsys.readouterr().out
+
+
+def test_linearize_at_a_time_of_a_run(tmp_path, capsys) -> None:
+    out = tmp_path / "ss.npz"
+    assert main(["linearize", "-n", "0", "--at", "0.5", "--out", str(out)]) == 0
+    assert "t = 0.5" in capsys.readouterr().out
+    d = np.load(out, allow_pickle=False)
+    assert d["A"].shape == (17, 17)
 
 
 def test_reproduce_from_the_cli_writes_the_report(tmp_path, capsys) -> None:

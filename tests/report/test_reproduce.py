@@ -35,10 +35,12 @@ from featherbond.uav import Vehicle, VehicleParameters
 BEFORE = json.loads((Path(__file__).parent / "data" / "before_kit.json").read_text("utf-8"))
 
 REQUIRED_KEYS = {
-    "z_no_gms_m": float, "z_gms_m": float, "mitigation_pct": float, "roll_no_gms_rad": float,
-    "roll_gms_rad": float, "current_peaks_A": list, "order": int, "A_shape": list,
-    "B_shape": list, "C_shape": list, "poles_rhp": int, "poles_origin": int,
-    "assumptions": dict, "status": dict, "paper": dict,
+    "z_no_gms_m": float, "z_gms_m": float, "mitigation_pct": float,
+    "roll_largest_no_gms_rad": float, "roll_largest_gms_rad": float, "current_peaks_A": list,
+    "order": int, "A_shape": list, "B_shape": list, "C_shape": list, "poles_rhp": int,
+    "poles_origin": int, "poles_rhp_printed": int, "coil_power_peak_W": float,
+    "momentum_drift_rel": float, "calibrated": dict, "assumptions": dict, "status": dict,
+    "paper": dict,
 }
 
 
@@ -112,7 +114,8 @@ def test_csv_peaks_match_headline_numbers(report: ReproduceOutput, headline: dic
     assert z["z_m_no_gms"].abs().max() == pytest.approx(headline["z_no_gms_m"], rel=1e-9)
     assert z["z_m_gms"].abs().max() == pytest.approx(headline["z_gms_m"], rel=1e-9)
     roll = pd.read_csv(report.out / "fig15.csv", index_col=0)
-    assert roll["roll_rad_gms"].abs().max() == pytest.approx(headline["roll_gms_rad"], rel=1e-9)
+    assert roll["roll_rad_gms"].abs().max() == pytest.approx(headline["roll_largest_gms_rad"],
+                                                             rel=1e-9)
     cur = pd.read_csv(report.out / "fig12.csv", index_col=0)
     peaks = [cur[f"feather{i}_coil_current_A"].abs().max() for i in (1, 2, 3)]
     assert peaks == pytest.approx(headline["current_peaks_A"], rel=1e-9)
@@ -127,6 +130,11 @@ def test_headline_json_has_required_keys_and_types(headline: dict) -> None:
     assert all(isinstance(x, float) for x in headline["current_peaks_A"])
     for shape in ("A_shape", "B_shape", "C_shape"):
         assert len(headline[shape]) == 2 and all(isinstance(x, int) for x in headline[shape])
+    cal = headline["calibrated"]
+    assert set(cal) >= {"name", "value", "unit", "target_key", "target"}
+    assert cal["name"] == "paper.gust_length_m" and cal["target_key"] == "z_no_gms_m"
+    assert cal["value"] == headline["setup"]["gust_length_m"]  # the quick run fixes it
+    assert cal["status"] == "fixed"
 
 
 def test_mitigation_equals_formula_from_the_same_json(headline: dict) -> None:
@@ -134,28 +142,37 @@ def test_mitigation_equals_formula_from_the_same_json(headline: dict) -> None:
     assert headline["mitigation_pct"] == pytest.approx(expected, rel=1e-12, abs=1e-12)
 
 
-def test_gms_lowers_the_wing_load_and_the_pure_heave_displacement(headline: dict) -> None:
+def test_gms_lowers_the_wing_load_and_the_heave_displacement(headline: dict) -> None:
     l0, l1 = headline["wing_load_peak_no_gms_N"], headline["wing_load_peak_gms_N"]
     assert l1 < l0
     assert headline["load_mitigation_pct"] == pytest.approx(100 * (1 - l1 / l0), rel=1e-12)
-    z0, z1 = headline["z_heave_no_gms_m"], headline["z_heave_gms_m"]
-    assert z1 < z0
-    assert headline["heave_mitigation_pct"] == pytest.approx(100 * (1 - z1 / z0), rel=1e-12)
+    assert headline["z_gms_m"] < headline["z_no_gms_m"]
+    assert headline["z_peak_kind_no_gms"] in ("turned", "settled")
     assert headline["status"]["heave_gms"]["status"] == 0
 
 
-def test_current_peaks_ordered_and_proportional_to_the_gusts(headline: dict) -> None:
+def test_the_physics_checks_of_the_run_hold(headline: dict) -> None:
+    """Newton's first law on the run's own vehicle, and a real actuator's power."""
+    assert headline["momentum_drift_rel"] < 1e-6
+    assert headline["angular_momentum_drift_rel"] < 1e-6
+    assert 0 < headline["coil_power_peak_W"] <= 10.0
+    # the printed feather equations add two unstable poles per feather (16 feathers)
+    assert headline["poles_rhp_printed"] - headline["poles_rhp"] == 32
+
+
+def test_current_peaks_ordered_and_capped_by_the_amplifier(headline: dict) -> None:
     i1, i2, i3 = headline["current_peaks_A"]
-    assert i1 > i2 > i3 > 0
-    gusts = np.array([35.0, 25.0, 15.0])
-    per_gust = np.array([i1, i2, i3]) / gusts
-    assert per_gust == pytest.approx(np.full(3, per_gust[0]), rel=0.03)
-    assert headline["current_proportionality_error_pct"] < 3.0
+    assert i1 >= i2 > i3 > 0
+    limit = VehicleParameters.load()["feather.amplifier_current_limit"]
+    assert i1 <= 1.01 * limit  # the largest gust saturates the amplifier
+    per_gust = np.array([i1, i2, i3]) / np.array([35.0, 25.0, 15.0])
+    assert per_gust[0] < per_gust[2]  # so the currents grow less than the gust
+    assert headline["current_proportionality_error_pct"] > 3.0
 
 
 def test_model_sizes_follow_the_vehicle_structure(headline: dict) -> None:
     n = 8
-    order = 18 + 2 * 8 * n  # 18 core states + 8 per feather, 2 wings
+    order = 17 + 2 * 8 * n  # 17 core states + 8 per feather, 2 wings
     assert headline["order"] == order
     assert headline["A_shape"] == [order, order]
     assert headline["B_shape"] == [order, 2 + 4 * n]
@@ -183,7 +200,8 @@ def test_assumptions_list_every_setup_value_and_vehicle_assumption(headline: dic
 
 def test_status_of_every_scenario_is_ok_in_the_quick_run(headline: dict) -> None:
     st = headline["status"]
-    assert {"free", "gust_gms", "gust_no_gms", "fig12", "linearization"} <= set(st)
+    assert {"free_gms", "free_no_gms", "gust_gms", "gust_no_gms", "heave_gms",
+            "heave_no_gms", "fig12", "linearization"} <= set(st)
     for name, s in st.items():
         assert s["status"] == 0, (name, s)
     assert headline["complete"] is True and headline["notes"] == []
@@ -201,10 +219,14 @@ def test_sensitivity_rows_cover_each_key_and_step(headline: dict) -> None:
 
 def test_flapping_comes_out_of_the_motor_and_mechanism(headline: dict) -> None:
     assert headline["flapping_frequency_hz"] > 0
-    assert headline["wing_omega_max_rad_s"] > 0
-    # the crank turns at about the speed Table 2's motor damping allows (k V / (k^2 + R b))
+    # the crank turns below the speed Table 2's motor allows alone (k V / (k^2 + R b n^2)):
+    # the wings' inertia and air load take the rest
     ratio = headline["crank_speed_mean_rad_s"] / headline["crank_free_speed_rad_s"]
-    assert 0.5 < ratio < 1.5
+    assert 0.2 < ratio < 1.0
+    # with the damping on the gear output, the top wing rate is the paper's "about 12 rad/s"
+    assert headline["wing_omega_max_rad_s"] == pytest.approx(12.0, rel=0.15)
+    readings = headline["checks"]["wing_rate_readings"]
+    assert readings["rotor"]["wing_omega_max_rad_s"] < 0.2 * 12.0
 
 
 # -- index.html ---------------------------------------------------------------------------
@@ -267,8 +289,8 @@ def test_page_content_is_data_rows_paragraphs_and_figures(report: ReproduceOutpu
     assert page.headline and all(isinstance(r, HeadlineRow) for r in page.headline)
     assert [f.id for f in page.figures] == list(SECTIONS)
     assert all(f.caption for f in page.figures)
-    assert len(page.differences) == 6 and len(page.assumptions) == 2
-    page.headline = page.headline[:2]
+    assert len(page.differences) == 8 and len(page.assumptions) == 2
+    page.headline = page.headline[1:3]
     page.differences = ["one paragraph"]
     text = render("reproduce.html", page, report.out)
     assert [r[0] for r in table_rows(text, "headline")] == [
@@ -296,14 +318,15 @@ def test_forced_failure_reports_status_and_time_in_headline(failed: ReproduceOut
     assert no["status"] == 1 and no["status_text"] == "diverged"
     assert 0 < no["t_stop"] < no["t_end"] and no["n_points"] > 1
     assert gms["t_stop"] < gms["t_end"] and gms["n_points"] >= 1
-    assert h["status"]["free"]["status"] == 0 and h["status"]["fig12"]["status"] == 0
+    assert h["status"]["free_gms"]["status"] == 0 and h["status"]["fig12"]["status"] == 0
     assert h["complete"] is False and len(h["notes"]) == 2
-    assert h["mitigation_pct"] is None and "stopped at" in h["mitigation_note"]
+    assert h["roll_mitigation_pct"] is None
+    assert h["mitigation_pct"] is not None  # the heave runs finished
 
 
 def test_forced_failure_keeps_the_data_up_to_the_stop(failed: ReproduceOutput) -> None:
-    df = pd.read_csv(failed.out / "fig14.csv", index_col=0)
-    no = df["z_m_no_gms"]
+    df = pd.read_csv(failed.out / "fig15.csv", index_col=0)
+    no = df["roll_rad_no_gms"]
     t_stop = failed.results.runs["gust_no_gms"].t_stop
     kept = no.dropna()
     assert kept.index.max() == pytest.approx(t_stop)
@@ -349,7 +372,7 @@ def test_no_gms_vehicle_is_reused_across_feather_values_and_equals_a_fresh_build
     moved = base.override({"feather.area_fraction": 0.45, "feather.coil_force_constant": 2.0})
     v0 = cache.get(base, 0)
     assert cache.get(moved, 0) is v0
-    fresh = Vehicle.build(moved, feathers_per_wing=0)
+    fresh = Vehicle.build(moved, feathers_per_wing=0, gravity="balanced")
     assert fresh.system.params == v0.system.params
     assert np.array_equal(fresh.model.param_values, v0.model.param_values)
     assert cache.get(moved, 8) is not cache.get(base, 8)

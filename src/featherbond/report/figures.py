@@ -56,9 +56,9 @@ def _fig12_curves(res: PaperResults) -> tuple[list[Series], list[Series]]:
         f = f"wing_{s.gust_side}.f{i}"
         gusts.append(_curve(run, f"{f}.gust", f"feather {i}: {amp:g} m/s",
                             f"feather{i}_gust_m_s", col))
-        currents.append(_curve(run, f"{f}.coil_current",
+        currents.append(_curve(run, f"dev:{f}.coil_current",
                                f"feather {i} ({amp:g} m/s), peak "
-                               f"{run.peak(f'{f}.coil_current'):.3g} A",
+                               f"{run.peak(f'dev:{f}.coil_current'):.3g} A",
                                f"feather{i}_coil_current_A", col))
     return gusts, currents
 
@@ -73,7 +73,7 @@ def plot_fig12(res: PaperResults) -> Figure:
     legend(ax[0, 0], loc="upper right")
     for c in currents:
         draw(ax[1, 0], c)
-    ax[1, 0].set_ylabel("voice-coil current (A)")
+    ax[1, 0].set_ylabel("voice-coil current, change from flapping (A)")
     ax[1, 0].set_xlabel("time (s)")
     legend(ax[1, 0], loc="upper right")
     ax[0, 0].set_title("Fig. 12: voice-coil actuator currents, feathers 1-3 of the right wing",
@@ -84,7 +84,7 @@ def plot_fig12(res: PaperResults) -> Figure:
 
 def _fig13_curves(res: PaperResults) -> list[Series]:
     s = res.setup
-    return [_curve(res.runs["free"], f"mech_{s.gust_side}.theta", "gust-free", "theta_free_rad",
+    return [_curve(res.runs["free_gms"], f"mech_{s.gust_side}.theta", "gust-free", "theta_free_rad",
                    C_FREE, "--"),
             _curve(res.runs["gust_gms"], f"mech_{s.gust_side}.theta",
                    f"{s.gust_amplitude:g} m/s gust, with GMS", "theta_gust_gms_rad", C_GMS)]
@@ -113,10 +113,13 @@ def plot_fig13(res: PaperResults) -> Figure:
     return fig
 
 
-def _pair(res: PaperResults, signal: str, stem: str) -> list[Series]:
+def _pair(res: PaperResults, signal: str, stem: str, kind: str = "gust") -> list[Series]:
+    """The same signal without and with the GMS, in the swept-gust (``kind="gust"``) or the
+    pure-heave (``"heave"``) scenarios."""
     s = res.setup
-    return [_curve(res.runs["gust_no_gms"], signal, "without GMS", f"{stem}_no_gms", C_NO_GMS),
-            _curve(res.runs["gust_gms"], signal,
+    return [_curve(res.runs[f"{kind}_no_gms"], signal, "without GMS (vents shut)",
+                   f"{stem}_no_gms", C_NO_GMS),
+            _curve(res.runs[f"{kind}_gms"], signal,
                    f"with GMS ({s.feathers_per_wing} feathers per wing)", f"{stem}_gms", C_GMS)]
 
 
@@ -151,17 +154,19 @@ def _plot_pair(res: PaperResults, curves: list[Series], ylabel: str, title: str,
 
 def plot_fig14(res: PaperResults) -> Figure:
     """z displacement with and without the GMS (the paper's peaks as dotted lines)."""
-    curves = _pair(res, "body.z", "z_m")
-    return _plot_pair(res, curves, "z displacement (m, up)",
-                      f"Fig. 14: z displacement under the {res.setup.gust_amplitude:g} m/s gust",
+    curves = _pair(res, "dev:cm_z", "z_m", "heave")
+    return _plot_pair(res, curves, "z deviation of the centre of mass (m, up)",
+                      f"Fig. 14: z displacement under the {res.setup.gust_amplitude:g} m/s gust "
+                      "(whole span, pure heave)",
                       ("z_no_gms_m", "z_gms_m"), ("z_no_gms_m", "z_gms_m"), "m")
 
 
 def plot_fig15(res: PaperResults) -> Figure:
     """Roll angle with and without the GMS (the paper's peaks as dotted lines)."""
-    curves = _pair(res, "body.roll", "roll_rad")
+    curves = _pair(res, "dev:body.roll", "roll_rad")
     return _plot_pair(res, curves, "roll angle (rad)",
-                      f"Fig. 15: roll angle under the {res.setup.gust_amplitude:g} m/s gust",
+                      f"Fig. 15: roll angle under the {res.setup.gust_amplitude:g} m/s gust "
+                      "(swept front, right wing first)",
                       ("roll_no_gms_rad", "roll_gms_rad"), ("roll_no_gms_rad", "roll_gms_rad"),
                       "rad")
 
@@ -321,9 +326,9 @@ def figure_tables(res: PaperResults, fig_id: str) -> dict[str, pd.DataFrame]:
     if fig_id == "fig13":
         return {"fig13": series_table(_fig13_curves(res))}
     if fig_id == "fig14":
-        return {"fig14": series_table(_pair(res, "body.z", "z_m"))}
+        return {"fig14": series_table(_pair(res, "dev:cm_z", "z_m", "heave"))}
     if fig_id == "fig15":
-        return {"fig15": series_table(_pair(res, "body.roll", "roll_rad"))}
+        return {"fig15": series_table(_pair(res, "dev:body.roll", "roll_rad"))}
     if fig_id == "fig16":
         return {"fig16": series_table(_pair(res, "body.forward_velocity", "forward_velocity_m_s"))}
     if fig_id == "gust":

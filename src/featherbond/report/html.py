@@ -38,8 +38,8 @@ from .kit import (
 TEMPLATE = "reproduce.html"
 
 #: The scenarios behind each figure (a red note on the figure when one did not finish).
-FIGURE_SCENARIOS = {"fig12": ("fig12",), "fig13": ("free", "gust_gms"),
-                    "fig14": ("gust_no_gms", "gust_gms"), "fig15": ("gust_no_gms", "gust_gms"),
+FIGURE_SCENARIOS = {"fig12": ("fig12",), "fig13": ("free_gms", "gust_gms"),
+                    "fig14": ("heave_no_gms", "heave_gms"), "fig15": ("gust_no_gms", "gust_gms"),
                     "fig16": ("gust_no_gms", "gust_gms"), "gust": ("gust_no_gms", "gust_gms"),
                     "fig17": (), "sensitivity": ()}
 WIDE = ("fig17", "sensitivity")

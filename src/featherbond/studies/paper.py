@@ -228,10 +228,10 @@ class PaperSetup:
 
     @classmethod
     def quick(cls, **kw: Any) -> PaperSetup:
-        """A short configuration for tests: 2.5 s, a coarser grid, a short warm-up, a fixed
+        """A short configuration for tests: 4 s, a coarser grid, a short warm-up, a fixed
         gust length (no calibration) and one sensitivity key."""
-        base: dict[str, Any] = {"duration": 2.5, "n_out": 251, "warm_up_s": 8.0,
-                                "gust_length_m": 0.3, "sensitivity_keys": QUICK_SENSITIVITY_KEYS}
+        base: dict[str, Any] = {"duration": 4.0, "n_out": 401, "warm_up_s": 8.0,
+                                "gust_length_m": 1.0, "sensitivity_keys": QUICK_SENSITIVITY_KEYS}
         base.update(kw)
         return cls(**base)
 

@@ -21,6 +21,7 @@
                             first, < 0 the left. Default 0: both at once.
 ``t_end``                   s. Default 4.
 ``warm_up_s``               the steady flapping every case starts from. Default 16 s.
+``gms``                     1 (default): the vents act; 0: held shut.
 ``baseline``                also run the same gust with the vents shut and report
                             ``mitigation_pct``. Default true.
 ``section.name``            any vehicle-file value, e.g. ``feather.area_fraction``.
@@ -60,7 +61,7 @@ __all__ = ["gust_case", "build_gust", "CASE_KEYS"]
 
 CASE_KEYS = {"feathers_per_wing", "gust_kind", "gust_amplitude", "gust_length_m", "gust_start",
              "turbulence_intensity", "altitude_m", "seed", "side", "front_angle_deg", "t_end",
-             "baseline", "n_out", "rtol", "warm_up_s"}
+             "baseline", "n_out", "rtol", "warm_up_s", "gms"}
 _KIND = {"turned": 1.0, "settled": 0.5, "rising": 0.0}
 
 
@@ -145,14 +146,19 @@ def gust_case(params: Mapping[str, Any]) -> dict[str, float]:
     per_wing = int(params.get("feathers_per_wing", 8))
     v = _vehicle(per_wing, tuple(sorted(overrides.items())))
     runs = {}
-    for gms in ((1.0, 0.0) if bool(params.get("baseline", True)) and per_wing else (1.0,)):
+    own = float(params.get("gms", 1.0))
+    if own not in (0.0, 1.0):
+        raise ParameterError(f"gms = {own!r} must be 1 (vents act) or 0 (held shut)",
+                             parameter="gms")
+    baseline = bool(params.get("baseline", True)) and per_wing > 0 and own == 1.0
+    for gms in ((own, 0.0) if baseline else (own,)):
         r, ref = _run(v, params, gms), _run(v, params, gms, gust=False)
         for x in (r, ref):
             if not x.success:
                 raise SimulationError(f"{'' if gms else 'baseline, vents shut: '}{x.message} "
                                       f"(stopped at t = {x.t_stop:.4g} s)")
         runs[gms] = (r, ref)
-    r, ref = runs[1.0]
+    r, ref = runs[own]
     z, kind = _deviation(r, ref, "cm_z")
     roll, _ = _deviation(r, ref, "body.roll")
     out = {"peak_z_m": z, "z_peak_kind": kind, "peak_roll_rad": roll,
@@ -167,7 +173,7 @@ def gust_case(params: Mapping[str, Any]) -> dict[str, float]:
     out["peak_coil_current_A"] = max(currents) if currents else 0.0
     out["coil_power_peak_W"] = max(powers) if powers else 0.0
     out["gms_energy_J"] = energy
-    if 0.0 in runs:
+    if baseline:
         r0, ref0 = runs[0.0]
         z0, _ = _deviation(r0, ref0, "cm_z")
         l0 = float(np.max(np.abs(r0["wing_r.load"])))

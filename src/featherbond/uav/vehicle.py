@@ -285,9 +285,13 @@ class Vehicle:
             if not r.success:
                 raise SimulationError(f"steady flapping warm-up failed: {r.message}")
             x, t = self.mirror_state(r.y[:, -1]), t + segment
-        # start the scenarios at the same place: the world position and yaw back to zero
+        # start the scenarios at the same place (the world position back to zero) and the
+        # crank angles within one turn (the mechanism is periodic in them)
+        st = self.system.states
         for n in ("x_body.xn", "x_body.zn"):
-            x[self.system.states.index(n)] = 0.0
+            x[st.index(n)] = 0.0
+        for n in ("x_mech_l.phi", "x_mech_r.phi"):
+            x[st.index(n)] = float(np.angle(np.exp(1j * x[st.index(n)])))
         cache[key] = x
         self._steady = cache
         return x.copy()

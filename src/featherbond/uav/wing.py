@@ -109,10 +109,13 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0,
     body_ports(g)
     g.add(One("w"))
     g.expose("hinge", "w")
-    point_mass(g, "cg", "m_w", ("0", "side*(y_r + d*cos(theta))", "d*sin(theta)"),
-               dr=("0", "-side*d*sin(theta)", "d*cos(theta)"), rate="w")
+    # the turning body first: where the wing alone carries the flap's state (a harness
+    # driving its hinge by a torque), SCAP then picks the flap-axis inertia, whose modulus
+    # never vanishes, rather than a centre-of-mass component that is singular at theta = 0
     turning_body(g, "rot", ("J_w", "J_span", "J_w + J_span"), q="theta", sigma="side",
                  rate="w")
+    point_mass(g, "cg", "m_w", ("0", "side*(y_r + d*cos(theta))", "d*sin(theta)"),
+               dr=("0", "-side*d*sin(theta)", "d*cos(theta)"), rate="w")
     # the aerodynamic load at the aerodynamic centre
     g.signal("n_up", "-side*sin(theta)*zb_y + cos(theta)*zb_z")  # n . (world up)
     g.add(MSf("gust_src", "gust*n_up"))
