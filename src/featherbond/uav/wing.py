@@ -125,7 +125,8 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0,
                    ("wx", "-side*(y_r*cos(theta) + x1)"), ("w", "-x1")):
         flow_into(g, f"T_ac_{j}", mod, j, "aero")
     vents = " + ".join(f"f{i}.opening" for i in range(1, feathers + 1)) or "0"
-    g.parameter("a", co["a"], unit="1", source="derived: area_fraction / feathers per wing")
+    g.parameter("a", co["a"] if feathers else 0.0, unit="1",
+                source="derived: area_fraction / feathers per wing (0 without feathers)")
     g.signal("open_share", f"gms*a*({vents})")
     g.signal("v_t", chordwise_air("x1"))
     g.add(R("R_aero", law="k_w*(1 - open_share)*sqrt(v_t**2 + f**2)*f"))
