@@ -1,5 +1,6 @@
-"""Benchmark sections for the vehicle: derive/compile/simulate at N feathers per wing, and
-the whole ``featherbond reproduce``.
+"""Benchmark sections for the vehicle: derive/compile/simulate at N feathers per wing (10 s
+from rest under the 25 m/s gust field with a swept front, sampled at every wing and
+feather), and the whole ``featherbond reproduce``.
 
 Goals (2-core machine): the 8-per-wing vehicle derived in < 1 s and simulated over 10 s
 in < 0.3 s; 16 per wing in < 2 s and 0.6 s; 64 per wing in < 10 s and 3 s; the whole
@@ -30,11 +31,12 @@ def worker(per_wing: int) -> int:
     timer = Timer()
     try:
         from featherbond.bondgraph import compile_model, derive
-        from featherbond.gusts import OneMinusCosineGust
+        from featherbond.gusts import GustField, OneMinusCosineGust
         from featherbond.uav import Vehicle, VehicleParameters, build_vehicle
 
         p = VehicleParameters.load()
         timer.start("build")
+        p = p.override({"flight.gravity": 0.0})  # the paper's balanced gravity
         g = build_vehicle(p, per_wing)
         timer.stop()
         timer.start("derive")
@@ -45,8 +47,9 @@ def worker(per_wing: int) -> int:
         timer.stop()
         v = Vehicle(p, per_wing, g, system, model)
         gust = OneMinusCosineGust(25.0, 1.0, p["flight.speed"], t_start=0.5, hold=False)
+        field = GustField(gust, speed=p["flight.speed"], sweep_deg=45.0)
         timer.start("simulate")
-        res = v.simulate(10.0, inputs=v.gust_inputs(gust), n_out=201)
+        res = v.simulate(10.0, inputs=v.field_inputs(field), n_out=201)
         timer.stop()
     except Exception as exc:  # noqa: BLE001 - report, don't crash
         result("featherbond", per_wing, 0, timer,

@@ -22,6 +22,9 @@
 ``t_end``                   s. Default 4.
 ``warm_up_s``               the steady flapping every case starts from. Default 16 s.
 ``gms``                     1 (default): the vents act; 0: held shut.
+``flap_mass_per_area``      true: a flap's mass scales with its share of the fixed feather
+                            area, ``flap_mass x 8 / N`` (the file's value is the paper's
+                            flap at 8 per wing); coil and stack keep theirs. Default false.
 ``baseline``                also run the same gust with the vents shut and report
                             ``mitigation_pct``. Default true.
 ``section.name``            any vehicle-file value, e.g. ``feather.area_fraction``.
@@ -61,7 +64,7 @@ __all__ = ["gust_case", "build_gust", "CASE_KEYS"]
 
 CASE_KEYS = {"feathers_per_wing", "gust_kind", "gust_amplitude", "gust_length_m", "gust_start",
              "turbulence_intensity", "altitude_m", "seed", "side", "front_angle_deg", "t_end",
-             "baseline", "n_out", "rtol", "warm_up_s", "gms"}
+             "baseline", "n_out", "rtol", "warm_up_s", "gms", "flap_mass_per_area"}
 _KIND = {"turned": 1.0, "settled": 0.5, "rising": 0.0}
 
 
@@ -144,6 +147,9 @@ def gust_case(params: Mapping[str, Any]) -> dict[str, float]:
                              f"{', '.join(sorted(CASE_KEYS))} and any vehicle 'section.name'",
                              parameter=unknown[0])
     per_wing = int(params.get("feathers_per_wing", 8))
+    if bool(params.get("flap_mass_per_area", False)) and per_wing > 0:
+        base = VehicleParameters.load()["feather.flap_mass"]
+        overrides.setdefault("feather.flap_mass", base * 8.0 / per_wing)
     v = _vehicle(per_wing, tuple(sorted(overrides.items())))
     runs = {}
     own = float(params.get("gms", 1.0))

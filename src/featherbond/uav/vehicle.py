@@ -324,8 +324,10 @@ class Vehicle:
 
     def gust_inputs(self, gust: Any, side: str = "r", feathers: Sequence[int] | str = "all",
                     wing_load: bool = True) -> dict[str, Any]:
-        """Inputs applying ``gust`` (a number, expression of t or callable) to one wing's
-        0-junction and to its feathers (``"all"`` or 1-based indices)."""
+        """Inputs applying ``gust`` (a number, expression of t or callable) as the world
+        vertical wind at one wing's aerodynamic centre and at its feathers (``"all"`` or
+        1-based indices), the same signal at every station whatever they do: a time signal,
+        not a field (for a gust met where the parts are, use :meth:`field_inputs`)."""
         out: dict[str, Any] = {}
         if wing_load:
             out[f"wing_{side}.gust"] = gust
