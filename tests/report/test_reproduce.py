@@ -382,3 +382,29 @@ def test_headline_json_is_strict_json(report: ReproduceOutput) -> None:
     text = report.headline_path.read_text(encoding="utf-8")
     data = json.loads(text, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
     assert all(v is None or math.isfinite(v) for v in data["current_peaks_A"])
+
+
+@pytest.mark.parametrize("kw, name", [({"calibration_target": -1.0}, "calibration_target"),
+                                      ({"calibration_bracket": (2.0, 1.0)}, "calibration_bracket"),
+                                      ({"gust_front": "diagonal"}, "gust_front"),
+                                      ({"gust_sweep_deg": 90.0}, "gust_sweep_deg"),
+                                      ({"gravity": "moon"}, "gravity"),
+                                      ({"damping_at": "wing"}, "damping_at")])
+def test_a_bad_setting_is_named_and_writes_nothing(tmp_path: Path, kw: dict, name: str) -> None:
+    out = tmp_path / "never"
+    with pytest.raises(ParameterError, match=name) as exc:
+        reproduce(PaperSetup.quick(**kw), out, progress=False)
+    assert exc.value.parameter == f"paper.{name}"
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_deviation_peaks_only_where_the_curve_turns_or_settles() -> None:
+    from featherbond.studies.paper import turning_peak
+
+    t = np.linspace(0.0, 5.0, 501)
+    turned = turning_peak(t, np.sin(t))  # up to 1 at pi/2, then down
+    assert turned["kind"] == "turned" and turned["value"] == pytest.approx(1.0, rel=1e-4)
+    settled = turning_peak(t, 3.0 * (1 - np.exp(-3 * t)))  # flat at the end
+    assert settled["kind"] == "settled" and settled["value"] == pytest.approx(3.0, rel=1e-5)
+    rising = turning_peak(t, 2.0 * t)  # largest where the run ends: no peak
+    assert rising["kind"] == "rising" and rising["value"] is None

@@ -482,7 +482,7 @@ def _integrate(solver: Solver, pb: Problem, segments: list[np.ndarray], extra: A
     return np.concatenate(ts), np.hstack(xs), status, message, stats
 
 
-_CACHE_SIZE = 32  # prepared run structures kept per model
+_CACHE_SIZE = 8  # prepared run structures kept per model (each holds its integrators)
 
 
 @dataclass

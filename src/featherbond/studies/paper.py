@@ -161,7 +161,9 @@ SETUP_REASONS: dict[str, str] = {
                   "reading that gives a top wing rate near the paper's 12 rad/s (see the "
                   "wing-rate readings in the report).",
     "warm_up_s": "The scenarios start in steady symmetric flapping: the vehicle is run from "
-                 "rest for this long, its mirror symmetry restored every 2 s.",
+                 "rest for this long, its mirror symmetry restored every 2 s. A vehicle with "
+                 "other values (the sensitivity study) starts from the base vehicle's steady "
+                 "flapping and runs a quarter of it.",
     "fig12_amplitudes": "Section 4: gusts of 35, 25 and 15 m/s (same 1-cosine shape).",
     "fig12_feathers": "Section 4: feathers 1, 2 and 3 of the right wing; only their gust "
                       "inputs are driven (no load on the wing itself).",
@@ -425,6 +427,7 @@ class VehicleCache:
 
     def __init__(self) -> None:
         self._v: dict[tuple[Any, ...], Vehicle] = {}
+        self._seeds: dict[tuple[Any, ...], tuple[Vehicle, np.ndarray]] = {}
         self.build_s = 0.0
         self.warm_s = 0.0
         self.n_built = 0
@@ -446,11 +449,24 @@ class VehicleCache:
         return self._v[key]
 
     def steady(self, v: Vehicle, gms: float, t_warm: float) -> tuple[Any, np.ndarray]:
-        """The model with the vents on (``gms = 1``) or shut (0) and its steady state."""
+        """The model with the vents on (``gms = 1``) or shut (0) and its steady state.
+
+        The first vehicle of a structure warms up from rest for ``t_warm``; a vehicle of the
+        same structure built later (other parameter values, as in the sensitivity study)
+        starts from that one's steady flapping and warms up for a quarter of ``t_warm``.
+        """
         m = v.model.with_params({"wing_l.gms": gms, "wing_r.gms": gms}) \
             if v.feathers_per_wing else v.model
         t0 = time.perf_counter()
-        x = v.steady_flapping(t_warm=t_warm, model=m)
+        kind = (v.system.n_states, v.feathers_per_wing, gms, v.gravity, v.damping_at,
+                v.feather_variant, v.synchronized)
+        seed = self._seeds.get(kind)
+        if seed is None or seed[0] is v:
+            x = v.steady_flapping(t_warm=t_warm, model=m)
+            self._seeds.setdefault(kind, (v, x))
+        else:
+            x = v.steady_flapping(t_warm=max(2.0, round(t_warm / 8) * 2), model=m,
+                                  start=seed[1])
         self.warm_s += time.perf_counter() - t0
         return m, x
 

@@ -265,20 +265,28 @@ class Vehicle:
         return out
 
     def steady_flapping(self, t_warm: float = 24.0, segment: float = 2.0,
-                        rtol: float = 1e-7, model: CompiledModel | None = None) -> np.ndarray:
+                        rtol: float = 1e-7, model: CompiledModel | None = None,
+                        start: np.ndarray | None = None) -> np.ndarray:
         """The state of steady, symmetric flapping in still air, from rest.
 
         The free vehicle's symmetric flapping is unstable to a left-right phase drift (the
         two motors are independent and the body rolls between them; see docs/uav/vehicle.md),
         so the warm-up restores the mirror symmetry after every ``segment`` seconds: what
         remains is the symmetric orbit the paper's scenarios start from. Cached per vehicle.
+        ``start`` (a state of the same vehicle structure, e.g. another parameter set's steady
+        flapping) replaces the rest state the warm-up starts from.
         """
         model = model or self.model
-        key = (t_warm, segment, rtol, tuple(model.param_values))
+        key = (t_warm, segment, rtol, tuple(model.param_values),
+               None if start is None else np.asarray(start, dtype=float).tobytes())
         cache = self._steady if self._steady is not None else {}
         if key in cache:
             return cache[key].copy()
-        x, t = self.system.x0.copy(), 0.0
+        x = self.system.x0.copy() if start is None else np.array(start, dtype=float)
+        if x.shape != (self.system.n_states,):
+            raise ParameterError(f"start has {x.size} states; this vehicle has "
+                                 f"{self.system.n_states}", parameter="start")
+        t = 0.0
         while t < t_warm - 1e-9:
             r = simulate(model, (t, t + segment), x0=x, n_out=2, rtol=rtol,
                          atol=self.atol(1e-9))
