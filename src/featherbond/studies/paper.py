@@ -448,6 +448,16 @@ class VehicleCache:
             self.n_built += 1
         return self._v[key]
 
+    def keys(self) -> set[tuple[Any, ...]]:
+        return set(self._v)
+
+    def drop_except(self, keep: set[tuple[Any, ...]]) -> None:
+        """Forget the vehicles built since ``keep`` was taken (their memory is freed)."""
+        for k in [k for k in self._v if k not in keep]:
+            v = self._v.pop(k)
+            for sk in [sk for sk, (sv, _) in self._seeds.items() if sv is v]:
+                del self._seeds[sk]
+
     def steady(self, v: Vehicle, gms: float, t_warm: float) -> tuple[Any, np.ndarray]:
         """The model with the vents on (``gms = 1``) or shut (0) and its steady state.
 
@@ -989,6 +999,7 @@ def _sensitivity_row(setup: PaperSetup, key: str, step: float,
     base = float(setup.value(key))
     val = base * (1.0 + step)
     row = SensitivityRow(key, step, base, val)
+    keep = cache.keys()
     try:
         moved = setup.with_values({key: val})
         moved.validate()
@@ -999,6 +1010,7 @@ def _sensitivity_row(setup: PaperSetup, key: str, step: float,
         row.status = {n: r.status for n, r in runs.items()}
     except BondGraphError as exc:
         row.error = str(exc)
+    cache.drop_except(keep)  # a moved vehicle value is used by this row only
     row.wall_s = time.perf_counter() - t0
     return row
 
