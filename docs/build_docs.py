@@ -28,10 +28,19 @@ import sympy as sp
 
 from featherbond.bondgraph import (
     BondGraph,
+    I,
     compile_model,
     derive,
     linearize,
     simulate,
+)
+from featherbond.studies.paper import (
+    PaperSetup,
+    VehicleCache,
+    force_free_check,
+    motor_speed_limits,
+    run_linearization,
+    wing_rate_readings,
 )
 from featherbond.uav import (
     Vehicle,
@@ -41,8 +50,11 @@ from featherbond.uav import (
     feather,
     feather_coefficients,
     mechanism,
+    motor,
     wing,
 )
+from featherbond.uav.feather import feather_printed
+from featherbond.uav.wing import normal_velocity
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "uav"
@@ -263,6 +275,7 @@ def deriv_text(system: Any) -> str:
 # =======================================================================================
 from featherbond.uav.harness import (  # noqa: E402  (shared with `featherbond draw`)
     body_harness,
+    clamp_body,
     feather_harness,
     motor_harness,
     wing_harness,
@@ -285,52 +298,69 @@ def write(name: str, text: str) -> None:
 
 FEATHER_UNITS = {
     "p_I_flap": "kg m/s", "q_coil_spring": "m", "q_spring": "m", "p_I_stack": "kg m/s",
-    "q_pzt_spring": "m", "q_pzt_cap": "C", "p_coil_L": "V s (= Wb)", "x_x_sense": "m",
+    "q_pzt_spring": "m", "q_pzt_cap": "C", "p_coil_L": "V s (= Wb)", "x_xi": "V s",
 }
 PAPER_OF = {"p_coil_L": "p1", "p_I_flap": "p2", "p_I_stack": "p3", "q_coil_spring": "q1",
-            "q_spring": "q2", "q_pzt_spring": "q3", "q_pzt_cap": "q4", "x_x_sense": "q5"}
+            "q_spring": "q2", "q_pzt_spring": "q3", "q_pzt_cap": "q4", "x_xi": "q5"}
+
+
+def shorter(e: Any) -> Any:
+    """SymPy's simplify where it shortens the expression (it sometimes lengthens it)."""
+    s = sp.simplify(e)
+    return s if sp.count_ops(s) <= sp.count_ops(e) else e
+
+
+def sym_short(system: Any, max_ops: int = 200) -> list[tuple[str, Any]]:
+    f, _ = system.to_sympy()
+    return [(n, shorter(e) if sp.count_ops(e) <= max_ops else e)
+            for n, e in zip(system.states, list(f), strict=True)]
 
 
 # ---------------------------------------------------------------------------------------
 def page_body(p: VehicleParameters, fig: Figures) -> str:
     g_body = body(p)
     s = derive(g_body)
-    eqs = sym_equations(s)
+    eqs = sym_short(s)
     units = {f"p_M{a}": "kg m/s" for a in "xyz"} | {f"p_I{a}": "kg m^2/s" for a in "xyz"}
     units |= {"x_phi": "rad", "x_theta": "rad", "x_psi": "rad", "x_xn": "m", "x_yn": "m",
               "x_zn": "m"}
-    keys = section_keys(p, "body") + ["flight.speed"]
-    return f"""# Main body (`featherbond.uav.body`)
+    keys = section_keys(p, "body") + ["motor.mass", "flight.gravity", "flight.speed"]
+    m_t = p["body.mass"] + 2 * p["motor.mass"]
+    return f"""# Main body, the torso (`featherbond.uav.body`)
 
-The fuselage is a 6-DOF rigid body (Section 3.1 of the paper, equations (1)-(8)), written
-in body axes about its centre of mass:
+The torso is a 6-DOF rigid body (Section 3.1 of the paper, equations (1)-(8)), in body
+axes about its own centre of mass. It is the root of the multibody vehicle: every part
+that moves relative to it (wings, rods, cranks, motor rotors) is a body of its own,
+attached through the six ports ([vehicle.md](vehicle.md)); the forces **F** and torques
+**τ** of (3)-(8) are what those parts and gravity exert on it.
 
-- translational momentum **P** = m **v** (kg m/s), angular momentum **L** = diag(Jx, Jy, Jz)
-  **ω** (kg m²/s), principal axes (no products of inertia);
-- Newton-Euler: d**P**/dt = **F** − **ω** × **P** (N), d**L**/dt = **τ** − **ω** × **L** (N m),
-  **F** and **τ** arriving through the six ports `surge sway heave roll pitch yaw`, whose
-  flows are u, v, w (m/s) and p, q, r (rad/s);
-- axes x forward, y to the left, z up: a positive `body.z` output is a climb (the paper's
-  Fig. 14); ZYX Euler angles φ (roll), θ (pitch), ψ (yaw) and the world position are
-  integrated from the body rates (signal integrators, not energy states);
-- the gyroscopic terms are an Euler junction structure of six MGYs: two power-conserving
-  rings (moduli L_c and m ω_c), so a torque-free body keeps its kinetic energy and |**L**|.
+- mass m = Table 2's body mass + both motors it carries = {g(p["body.mass"])} + 2 ×
+  {g(p["motor.mass"])} = {g(m_t)} kg; principal inertias Jx, Jy, Jz (no products);
+- Newton-Euler: d**P**/dt = **F** − **ω** × **P**, d**L**/dt = **τ** − **ω** × **L**, the
+  gyroscopic terms an Euler junction structure of six MGYs (two power-conserving rings,
+  moduli L_c and m ω_c);
+- gravity is a world-frame force: m g_n along world down, seen in body axes as
+  −m g_n **z**_b with **z**_b = Rᵀ e_z = (−sin θ, sin φ cos θ, cos φ cos θ) (three MSe);
+  g_n = 0 is the paper's "weight balanced by the mean lift" (`Vehicle.build(...,
+  gravity="balanced")`);
+- ZYX Euler angles φ, θ, ψ and the world position (x_n, y_n, z_n) are signal integrators
+  (not energy states); the position is the body velocity rotated by R(ψ, θ, φ), whose
+  nine entries are the signals `R11 ... R33`;
+- axes x forward, y left, z up: a positive `body.z` is a climb (the paper's Fig. 14).
 
-The body mass is the paper's 0.15 kg: the wings' masses (0.4 kg each) are attached at the
-wings' centres of mass by `wing.py`, the motors' mass (0.021 kg) is carried but not a
-separate element. The initial state is straight flight at `flight.speed` along x.
+The initial state is straight flight at `flight.speed` = {g(p["flight.speed"])} m/s along x.
 
 {doc_block("body")}
 ## Bond graph
 
-{fig.figure(g_body, "body", "The body alone: six I elements on 1-junctions and the Euler "
-            "junction structure (drawn by the engine)")}
+{fig.figure(g_body, "body", "The torso alone: six I elements on 1-junctions, the Euler "
+            "junction structure and the three weight sources")}
 ## Derived equations
 
-`derive(body(p))`, the body alone (ports open, so **F** = **τ** = 0): {count_line(s)}.
-With effort sources on the ports the forces appear additively; see
-[paper-equations.md](paper-equations.md), where the six momentum equations are checked
-symbolically against the paper's (3)-(8).
+`derive(body(p))`, the torso alone (ports open, so **F** = **τ** = 0 apart from its
+weight): {count_line(s)}. The `g_n` terms are the weight; with g_n = 0 the six momentum
+equations are exactly the paper's (3)-(8), checked symbolically in
+[paper-equations.md](paper-equations.md).
 
 {equations_md(eqs)}
 {state_table(s, units)}
@@ -343,74 +373,94 @@ symbolically against the paper's (3)-(8).
 
 
 # ---------------------------------------------------------------------------------------
-def page_motor(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, float]]:
+def motor_loaded(p: VehicleParameters, at: str) -> BondGraph:
+    """The motor with its damping at ``at``, on a clamped body, loaded by the crank inertia
+    (the harness ``motor_harness`` for the default reading)."""
+    h = motor(p, at)
+    h.name = f"motor_{at}"
+    clamp_body(h)
+    h.parameter("J_load", p["mechanism.crank_inertia"], unit="kg m^2", positive=True,
+                source="the crank inertia (Table 2) on the gear's crank side")
+    h.add(I("load", "J_load"))
+    h.connect(h.ports["out"], "load")
+    return h
+
+
+def page_motor(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]:
     h = motor_harness(p)
     s = derive(h)
-    eqs = sym_equations(s)
-    m = compile_model(s)
-    r = simulate(m, (0.0, 3.0), n_out=301)
-    r.raise_for_status()
+    eqs = sym_short(s)
     V, Ra, k, b = (p["motor.voltage"], p["motor.resistance"], p["motor.torque_constant"],
                    p["motor.damping"])
-    n, Jr, La = p["motor.gear_ratio"], p["motor.rotor_inertia"], p["motor.inductance"]
-    w_ss = V * k / (Ra * b + k * k)
-    i_ss = b * w_ss / k
-    J_tot = Jr + p["mechanism.crank_inertia"] * n * n
-    tau_m = J_tot / (b + k * k / Ra)
-    w_end, i_end = float(r["speed"][-1]), float(r["current"][-1])
-    facts = {"w_motor": w_end, "w_crank": n * w_end, "w_formula": w_ss}
+    n, Jr = p["motor.gear_ratio"], p["motor.rotor_inertia"]
+    Jl = p["mechanism.crank_inertia"]
+    rows = []
+    facts: dict[str, Any] = {}
+    for at, kexp in (("rotor", 0), ("intermediate", 1), ("gear_output", 2)):
+        b_eff = b * n ** kexp
+        w_f = k * V / (k * k + Ra * b_eff)
+        tau_m = (Jr + n * n * Jl) / (b_eff + k * k / Ra)
+        t_end = min(max(8.0 * tau_m, 1.0), 60.0)
+        m = compile_model(derive(motor_loaded(p, at)))
+        r = simulate(m, (0.0, t_end), n_out=401, rtol=1e-8, atol=1e-10)
+        r.raise_for_status()
+        w_end, i_end = float(r["speed"][-1]), float(r["current"][-1])
+        lim = motor_speed_limits(p, at)
+        facts[at] = {"w_formula": w_f, "w_sim": w_end}
+        rows.append((f"`{at}`", f"b n^{kexp} = {g(b_eff)}", g(tau_m, 3), g(t_end, 3),
+                     g(w_end), g(w_f), g(float(lim["motor_free_speed_rad_s"] or 0.0)),
+                     g(i_end), g(b_eff * w_f / k), g(n * w_f), g(n * w_f / (2 * math.pi), 3)))
     keys = section_keys(p, "motor")
-    rows = [("rotor speed ω_m", "rad/s", g(w_end), g(w_ss)),
-            ("crank speed n ω_m", "rad/s", g(n * w_end), g(n * w_ss)),
-            ("armature current", "A", g(i_end), g(i_ss)),
-            ("electrical power V i", "W", g(V * i_end), g(V * i_ss))]
     return f"""# DC motor and gear (`featherbond.uav.motor`)
 
-Each wing has its own DC motor (Section 3.2), battery and gear:
+Each side has a DC motor (Section 3.2), its battery and SmartBird's two-stage gear:
 
-- armature loop (1-junction `i`, current i in A): V = Ra i + La di/dt + k ω_m, with the
-  battery voltage V (V) a modulated effort source whose nominal value is 7.2 V (the
-  paper's Se inputs, so the linearization has them in B);
-- rotor (1-junction `wm`, speed ω_m in rad/s): Jr dω_m/dt = k i − b ω_m − n τ_c, the
-  back-emf and torque coupling being the gyrator `emf` with k in N m/A (= V s/rad);
-- gear: TF n = 0.112, ω_c = n ω_m at the port `out` (the crank side), τ_c the crank's
-  reaction torque. Bonds point from the battery towards the crank: positive power flows
-  from the battery into the mechanism.
+- armature (1-junction `i`, current i in A): V = Ra i + La di/dt + k ω_m, V the battery
+  voltage (nominal {g(V)} V), a modulated effort source and one of the paper's two Se
+  inputs (columns of B);
+- rotor (1-junction `wm`, relative speed ω_m): an axial rotor of inertia Jr on the
+  absolute spin ω_x + side ω_m (a body turning inside the torso: its torque reacts on the
+  torso and its spin couples gyroscopically to pitch and yaw), driven by the gyrator `emf`
+  (k, N m/A = V s/rad);
+- gear: two equal stages TF √n, √n (n = {g(n)}), an intermediate shaft `mid` between
+  them, the output shaft `shaft` at the port `out` (the crank).
 
-No armature inductance and no rotor inertia are given by the paper: both are assumptions
-(below). The rotor turns rigidly with whatever the gear drives, so in a loaded motor the
-engine keeps one of the two inertias as a state and folds the other into it (derivative
-causality); in the vehicle the rotor's momentum carries the crank, rod and wing inertias.
+## Where Table 2's damping acts: three readings
+
+Table 2 gives one damping b = {g(b)} N m s/rad, not where it acts (`damping_at`): on the
+rotor, on the gear's intermediate shaft or on its output shaft. Seen at the rotor it is
+b_eff = b n^k with k = 0, 1, 2. In steady running, with the load torque τ at the crank,
+k i = n τ + b_eff ω_m and V = Ra i + k ω_m; with the crank inertia as the only load
+(τ = 0 in steady running) ω_m = k V / (k² + Ra b_eff). Each reading simulated from rest
+(`motor(p, damping_at)` on a clamped body, the crank's inertia on `out`, rtol 1e-8) for
+about eight mechanical time constants (Jr + n² J_load)/(b_eff + k²/Ra), against that
+formula and against `studies.paper.motor_speed_limits` (the same formula in the library):
+
+{table(("damping_at", "b_eff (N m s/rad)", "time constant (s)", "simulated (s)",
+        "ω_m simulated (rad/s)", "ω_m formula", "motor_speed_limits", "i simulated (A)",
+        "i formula", "crank n ω_m (rad/s)", "flapping (Hz)"), rows)}
+In the steady speed k V / (k² + Ra b_eff), k² = {g(k * k)} against Ra b_eff =
+{", ".join(f"{g(Ra * b * n ** e)} (`{a}`)" for a, e in (("rotor", 0), ("intermediate", 1),
+("gear_output", 2)))}: read on the rotor, Table 2's damping holds the motor far below its
+no-load speed; read on the output shaft, the back-emf sets it. What each reading gives for
+the wing's top angular velocity on the whole
+vehicle is in [vehicle.md](vehicle.md); the vehicle's default is `gear_output`.
 
 {doc_block("motor")}
 ## Bond graph
 
-Drawn with its port loaded by the crank's inertia (0.009 kg m², a harness element `I:load`
-on the gear's port 2), so that causality can be assigned:
+The default reading (`gear_output`), its body ports clamped and its `out` loaded by the
+crank's inertia (`motor_harness`):
 
-{fig.figure(h, "motor", "Motor and gear, port loaded by the crank inertia")}
+{fig.figure(h, "motor", "Motor and two-stage gear, body clamped, crank inertia on the "
+            "output")}
 ## Derived equations
 
-`derive(motor + load)`: {count_line(s)}. The rotor and the load turn rigidly together
-(through the gear): the engine puts {deriv_text(s)} in derivative causality and folds it
-into the other's equation (the factor J_load n² + Jr is the total inertia at the rotor).
+`derive(motor_harness(p))`: {count_line(s)}. The load turns rigidly with the rotor through
+the gear: {deriv_text(s)} in derivative causality, folded into the rotor's equation.
 
 {equations_md(eqs)}
-{state_table(s, {"p_armature_L": "V s", "p_load": "kg m^2/s", "p_rotor": "kg m^2/s"})}
-## A computed check: spin-up
-
-A 3 s simulation from rest at V = {g(V)} V with the crank inertia as the only load; the
-steady state of the equations above is ω_m = V k / (Ra b + k²), i = b ω_m / k
-(mechanical time constant (Jr + n² J_load)/(b + k²/Ra) = {g(tau_m)} s, electrical
-La/Ra = {g(La / Ra)} s):
-
-{table(("quantity", "unit", "simulated at 3 s", "closed form"), rows)}
-With Table 2's damping read as rotor damping, the friction torque b ω_m dominates the
-back-emf (Ra b = {g(Ra * b)} against k² = {g(k * k)}): the rotor settles at about
-{g(w_ss, 3)} rad/s and the crank at {g(n * w_ss, 3)} rad/s (a flapping frequency of
-{g(n * w_ss / (2 * math.pi), 2)} Hz), whatever the load inertia. See
-[vehicle.md](vehicle.md) for what this means for the wing's angular velocity.
-
+{state_table(s, {"p_armature_L": "V s", "p_rotor_J": "kg m^2/s"})}
 ## Parameters
 
 {param_table(p, keys)}
@@ -439,19 +489,26 @@ def mechanism_geometry(p: VehicleParameters, phi: np.ndarray) -> dict[str, np.nd
     d = [(u - v) / (2 * h) for u, v in zip(plus, minus, strict=True)]
     J = (p["mechanism.crank_inertia"] + p["mechanism.rod_mass"] * (d[0] ** 2 + d[1] ** 2)
          + p["mechanism.rod_inertia"] * d[2] ** 2)
-    return {"J_eff": J, "theta": pos(phi)[4], "dtheta": d[4], "ds": d[3]}
+    return {"J_eff": J, "theta": pos(phi)[4], "dtheta": d[4], "ds": d[3], "s": pos(phi)[3]}
 
 
 def page_mechanism(p: VehicleParameters, fig: Figures) -> str:
     gm = mechanism(p)
-    s = derive(gm)
-    f_sym, _ = s.to_sympy()
-    ops = [int(sp.count_ops(e)) for e in f_sym]
-    m = compile_model(s)
-    Jc = p["mechanism.crank_inertia"]
+    h = mechanism(p)
+    h.name = "mechanism_free_crank"
+    clamp_body(h)
+    s = derive(h)
+    m = compile_model(s).with_params({"g_n": 0.0})
     w0 = 2.0
     phi0 = p["mechanism.initial_crank_angle"]
-    r = simulate(m, (0.0, 10.0), x0={"p_Ic": Jc * w0}, n_out=2001, rtol=1e-10, atol=1e-12)
+    # the crank's state is a momentum linear in the crank speed: scale a unit state
+    x1 = np.array(s.x0, dtype=float)
+    ip = next(i for i, n in enumerate(s.states) if n.startswith("p_"))
+    x1[ip] = 1.0
+    w1 = float(m.output(x1)[s.outputs.index("crank_speed")])
+    x0 = x1.copy()
+    x0[ip] = w0 / w1
+    r = simulate(m, (0.0, 10.0), x0=x0, n_out=2001, rtol=1e-10, atol=1e-12)
     r.raise_for_status()
     phi, w = r["crank_angle"], r["crank_speed"]
     geo = mechanism_geometry(p, phi)
@@ -460,56 +517,61 @@ def page_mechanism(p: VehicleParameters, fig: Figures) -> str:
     theta_err = float(np.max(np.abs(r["theta"] - geo["theta"])))
     grid = np.array([0.0, math.pi / 4, math.pi / 2, 3 * math.pi / 4, math.pi])
     gg = mechanism_geometry(p, grid)
-    jrows = [(g(ph, 3), g(J, 5), g(th, 4), g(dth, 4))
-             for ph, J, th, dth in zip(grid, gg["J_eff"], gg["theta"], gg["dtheta"], strict=True)]
-    moduli = [(f"`{nm}`", f"`{gm.elements[nm].params['modulus']}`") for nm in gm.elements
-              if gm.elements[nm].kind == "MTF"]
-    sig = [(f"`{k}`", f"`{v}`") for k, v in gm.signals.items()]
+    jrows = [(g(ph, 3), g(1e3 * sv, 4), g(J, 5), g(th, 4), g(dth, 4))
+             for ph, sv, J, th, dth in zip(grid, gg["s"], gg["J_eff"], gg["theta"],
+                                           gg["dtheta"], strict=True)]
+    moduli = [(f"`{nm}`", f"`{el.params.get('modulus', el.params.get('ratio'))}`")
+              for nm, el in gm.elements.items() if el.kind in ("MTF", "TF")]
+    sig = [(f"`{k}`", f"`{v}`") for k, v in gm.signals.items()
+           if not k.startswith(("zb_",))]
     keys = section_keys(p, "mechanism")
     amp = math.asin(p["mechanism.crank_radius"] * p["mechanism.linkage_ratio"]
                     / p["mechanism.wing_arm"])
     return f"""# Slider-crank flapping mechanism (`featherbond.uav.mechanism`)
 
-One slider-crank per wing (Section 3.3) turns the crank's rotation (angle φ, rad; speed
-from the gear, rad/s) into the wing's flapping angle θ (rad). Lengths in m:
+One slider-crank per side (Section 3.3) turns the crank's rotation (angle φ, rad) into
+the wing's flapping angle θ (rad). Its parts are bodies moving inside the torso:
 
-- crank radius r, connecting rod L (centre of mass at L/rod_ratio from the crank pin),
-  slider on the line y = 0, sin β = r sin φ / L;
-- slider position s = r cos φ + L cos β; flapping angle θ = asin(n_l (s − L)/a), so the
-  amplitude is asin(n_l r / a) = {g(amp, 3)} rad with the values below;
-- the crank (1-junction `crank`, inertia Jc) drives MTFs whose moduli are the exact
-  derivatives of the geometry with respect to φ (rod centre of mass x and y, rod angle β,
-  slider s), then the linkage TF n_l and the MTF 1/(a cos θ) from the arm's speed to the
-  wing's angular velocity (port `wing`, rad/s; port `in` takes the crank speed).
+- the **crank** (inertia Jc) is an axial rotor on side·e_x: its absolute spin is
+  ω_x + side φ', and its spin couples gyroscopically to the torso's pitch and yaw;
+- the **connecting rod** (mass m_r, inertia J_rod) is a point mass at its centre of mass,
+  whose velocity is **v** + **ω** × **r**_g + (d**r**_g/dφ) φ' (MTFs from the torso's six
+  velocities and from the crank rate), with its weight, and an axial rotor turning at
+  −side β';
+- the **slider** (ds/dφ), the linkage TF n_l and the MTF 1/(a cos θ) give the wing's
+  flap rate at the port `wing`; the crank's rate arrives at the port `in`.
 
-All inertias of the mechanism move rigidly with the crank: the engine puts them in
-derivative causality and folds them into the crank's single state (as 20-SIM does), so
-the reduced equation has the configuration-dependent inertia
-J_eff(φ) = Jc + m_r (x_g'² + y_g'²) + J_rod β'² (' = d/dφ).
+Geometry (lengths in m): crank radius r, rod length L, sin β = r sin φ / L, slider
+s = r cos φ + L cos β, rod centre of mass at L/rod_ratio from the pin, flapping angle
+θ = asin(n_l (s − L)/a), amplitude asin(n_l r / a) = {g(amp, 3)} rad. The mechanism of
+side σ lies in the torso's y-z plane around (0, σ y_m, z_m), its slider along body z.
+
+Every inertia here is rigidly tied to the crank (and, in the vehicle, to the motor rotor
+and the torso): the engine puts them in derivative causality and folds them into the
+vehicle's configuration-dependent mass matrix, as 20-SIM does. On a clamped torso the
+crank alone sees J_eff(φ) = Jc + m_r (x_g'² + y_g'²) + J_rod β'² (' = d/dφ).
 
 {doc_block("mechanism")}
 ## Bond graph
 
-{fig.figure(gm, "mechanism", "The slider-crank mechanism alone (ports `in`, `wing` open)")}
+{fig.figure(gm, "mechanism", "The slider-crank alone: crank and rod as bodies on the "
+            "torso's six ports, slider and linkage to the port `wing`")}
 ## Moduli and signals, as in the code
 
-{table(("MTF", "modulus"), moduli)}
+{table(("TF / MTF", "modulus"), moduli)}
 {table(("signal", "expression"), sig)}
-## Derived equations
+## Computed checks on a clamped torso
 
-`derive(mechanism(p))`, ports open: {count_line(s)}. The state `p_Ic` is the crank
-inertia's own momentum Jc ω (so `crank_speed = p_Ic/Jc`); the folded-in inertias make its
-equation long (SymPy operation counts {ops}), so it is not printed here. Instead, two
-computed checks of it:
+`mechanism(p)` with its six body ports clamped (`clamp_body`), the crank free, gravity off
+(g_n = 0): {count_line(s)}, {deriv_text(s)} in derivative causality. Started at
+ω = {g(w0)} rad/s from φ = {g(phi0, 4)} rad and simulated 10 s (rtol 1e-10):
 
-- **energy**: the free crank started at ω = {g(w0)} rad/s from φ = {g(phi0, 4)} rad and
-  simulated 10 s (rtol 1e-10) keeps E = ½ J_eff(φ) ω², with J_eff from an independent
-  numpy evaluation of the geometry, to a relative {g(drift, 2)}: the reduction is
-  power-consistent;
-- **kinematics**: the engine's `theta` output matches θ(φ) from the same independent
+- **energy**: E = ½ J_eff(φ) ω², with J_eff from an independent numpy evaluation of the
+  geometry, is kept to a relative {g(drift, 2)}: the reduction is power-consistent;
+- **kinematics**: the engine's `theta` output matches θ(φ) of the same independent
   geometry to {g(theta_err, 2)} rad.
 
-{table(("φ (rad)", "J_eff (kg m²)", "θ (rad)", "dθ/dφ"), jrows)}
+{table(("φ (rad)", "slider s (mm)", "J_eff (kg m²)", "θ (rad)", "dθ/dφ"), jrows)}
 ## Parameters
 
 {param_table(p, keys)}
@@ -519,69 +581,117 @@ computed checks of it:
 
 
 # ---------------------------------------------------------------------------------------
+def wing_masses(p: VehicleParameters, n: int) -> dict[str, float]:
+    co = feather_coefficients(p, max(n, 1))
+    m_w = p["wing.mass"] + p["feather.skeleton_mass"] + n * co["moving_mass"]
+    J_w = p["wing.inertia"] * m_w / p["wing.mass"]
+    J_span = m_w * p["wing.chord"] ** 2 / 12
+    return {"m_w": m_w, "J_w": J_w, "J_span": J_span, "J_n": J_w + J_span,
+            "moving": co["moving_mass"]}
+
+
 def page_wing(p: VehicleParameters, fig: Figures) -> str:
     h = wing_harness(p, 0)
     s = derive(h)
-    eqs = sym_equations(s)
+    f_sym, _ = s.to_sympy()
+    ops = [int(sp.count_ops(e)) for e in f_sym]
     co = feather_coefficients(p, PER_WING)
     gw = wing(p, -1, 0)
     mtf = [(f"`{nm}`", f"`{el.params['modulus']}`") for nm, el in gw.elements.items()
-           if el.kind == "MTF"]
-    outs = [(f"`{k}`", f"`{v}`") for k, v in gw.outputs.items()]
-    v_ref = math.hypot(p["flight.speed"], p["wing.reference_gust"])
-    m_w, l, J_w = p["wing.mass"], co["wing_length"], p["wing.inertia"]
-    crows = [("wing length l = span/2 − root_offset", "m", g(l)),
+           if el.kind == "MTF" and nm.startswith("T_ac")]
+    law = gw.elements["R_aero"].law
+    outs = [(f"`{k}`", f"`{v}`") for k, v in gw.outputs.items() if not k.endswith(("_xn",
+                                                                                     "_yn"))]
+    # the wing held still in a steady gust: the law against its closed form
+    gust = 25.0
+    hc = wing_harness(p, 0, clamp_hinge=True)
+    sc = derive(hc)
+    mc = compile_model(sc)
+    load = float(mc.output(np.zeros(sc.n_states), {"gust": gust})[sc.outputs.index("load")])
+    mrows = []
+    for n in (0, PER_WING):
+        wm = wing_masses(p, n)
+        mrows.append((n, g(p["wing.mass"]), g(p["feather.skeleton_mass"]),
+                      g(n * wm["moving"]), g(wm["m_w"]), g(wm["J_w"]), g(wm["J_span"]),
+                      g(wm["J_n"])))
+    crows = [("wing length l = span/2 − root_offset", "m", g(co["wing_length"])),
              ("wing area S = chord × l", "m²", g(co["wing_area"])),
-             ("reference speed sqrt(V² + w_ref²)", "m/s", g(v_ref)),
-             ("gust-load coefficient c_w = ½ ρ C_N S sqrt(V² + w_ref²)", "N s/m", g(co["c_w"])),
-             ("load of a held wing in a 25 m/s gust, c_w × 25", "N", g(25 * co["c_w"])),
-             ("hinge inertia at θ = 0, J_w + m_w (l/2)²", "kg m²", g(J_w + m_w * (l / 2) ** 2))]
+             ("k_w = ½ ρ C_N S", "kg/m", g(co["k_w"])),
+             (f"load of a held wing in a {g(gust)} m/s gust, engine (`load`)", "N", g(load)),
+             (f"the same, k_w × {g(gust)}² (no chordwise air on a clamped body)", "N",
+              g(co["k_w"] * gust ** 2))]
     keys = section_keys(p, "wing") + ["flight.air_density", "body.root_offset"]
     return f"""# Rigid beam wing (`featherbond.uav.wing`)
 
-Each wing is a rigid beam (Section 3.4) hinged at the body at the lateral offset y_r,
-flapping angle θ (rad) from its mechanism, angular velocity ω (rad/s) at the port
-`hinge`; the ports `heave` (m/s) and `roll` (rad/s) join it to the body.
+Each wing is a rigid beam (Section 3.4), a body of its own hinged to the torso at
+(0, side y_r, 0) and flapped by its mechanism's angle θ about side·e_x (both wings rise
+for θ > 0; `side` = +1 left, −1 right). Its flap rate arrives at the port `hinge`; the
+six ports `surge sway heave roll pitch yaw` join it to the torso.
 
-- Kinematics (the paper's (9)-(10)): tip height y = l sin θ; a point at distance x from
-  the hinge moves vertically at V = (x cos θ) ω and a vertical force F there gives the
-  hinge torque τ = (x cos θ) F (an MTF, the same modulus both ways, so power is kept).
-- Inertia: J_w on the 1-junction `w`, and the wing's mass m_w at d = l/2, whose vertical
-  velocity w + side (y_r + d cos θ) p + d cos θ ω sums the body's heave and roll and the
-  flap (a 0-junction `cg`; this mass is rigidly tied to the body and the mechanism, so
-  the engine folds it into their states).
-- Gust load: a flow source `gust` (the vertical gust w_gust, m/s) at the 0-junction
-  `aero`, whose common effort is the load F (N, positive up). Its other flows: the
-  vertical velocity v_ac of the aerodynamic centre x1 = l/2, the flow F/c_w into the
-  aerodynamic resistance `R_aero`, and one vent per feather (see [gms.md](gms.md)):
-  F = c_w (w_gust − v_ac)/(1 + Σ a s_i).
-- Signs: `side` = +1 for the left wing (y > 0) and −1 for the right wing, so an upward
-  load on the right wing gives a negative (left-wing-down... i.e. right-wing-up) roll
-  torque τ_x = y F.
+## Kinematics in 3D (the paper's (9)-(10))
 
+Span direction **e**_s = (0, side cos θ, sin θ), wing normal **n** = (0, −side sin θ,
+cos θ); the station at s along the span sits at **r**(s) = (0, side (y_r + s cos θ),
+s sin θ) and moves along the normal at
+
+    v_n(s) = n · (v + ω × r(s)) + s θ'
+           = −side sin θ v_y + cos θ v_z + side (y_r cos θ + s) ω_x + s θ'
+
+(the paper's V = (x cos θ) ω is the flap term seen in the world for a level torso). In the
+code (`normal_velocity("s")`): `{normal_velocity("s")}`. The tip height is the output
+`tip_height` = l sin θ, the paper's (9).
+
+## The load: a flat plate's normal force
+
+The air's velocity relative to the aerodynamic centre x1 = l/2, in body axes, is
+**W**_b − **v**_ac with **W**_b = Rᵀ (0, 0, w) the world vertical wind w at that point
+(input `gust`, m/s; in the vehicle sampled from a gust field where the aerodynamic centre
+is in the world). Its normal part V_n and chordwise part V_t give the force along **n**:
+
+    F = k_w (1 − gms Σ_i a s_i) sqrt(V_t² + V_n²) V_n,     k_w = ½ ρ C_N S
+
+an R element `R_aero` (law `{law}`) at the 0-junction `aero`, where the wind's normal
+component (MSf `gust_src`, w **n**·e_z) meets the aerodynamic centre's normal velocity
+(MTFs from the torso's velocities and the flap). Its power F V_n ≥ 0: the air only takes
+energy. Each open feather removes its share a = area_fraction/N of the area (s_i its
+opening, [gms.md](gms.md)); `gms` = 0 holds every vent shut. For small incidence the law
+is linear in the incidence with slope C_N per rad; at the paper's gust (about 79° at
+5 m/s) it is the flat plate's cross-flow force.
+
+{table(("MTF (into `aero`)", "modulus"), mtf)}
+## Masses carried
+
+The wing carries its beam, the GMS skeleton and its feathers' flaps, stacks and coils
+(their millimetre relative motion is the feathers' own dynamics; as masses they ride with
+the wing), all at the centre of mass d = l/2. The beam's inertia about the flap axis is
+scaled with the carried mass; the span-axis inertia is a plate's m c²/12, the normal one
+their sum. The wing is a point mass plus a turning body, reduced by the engine into the
+vehicle's mass matrix:
+
+{table(("feathers per wing", "beam (kg)", "skeleton (kg)", "feathers (kg)", "m_w (kg)",
+        "J_w flap axis (kg m²)", "J_span (kg m²)", "J_normal (kg m²)"), mrows)}
 {doc_block("wing")}
 ## Bond graph
 
-Drawn (and derived) on a clamped body: the ports `heave` and `roll` get zero flow
-sources, the hinge a torque source `tau`; no feathers here (the feathers' vents are drawn
-in [gms.md](gms.md)):
+Drawn (and derived) on a clamped torso (`wing_harness`: zero flow sources on all six
+body ports), its hinge driven by a torque `tau`, no feathers:
 
-{fig.figure(h, "wing", "The wing on a clamped body, hinge driven by a torque")}
-## Moduli and outputs, as in the code
+{fig.figure(h, "wing", "The wing on a clamped torso, hinge driven by a torque")}
+## Derived equations and a check
 
-{table(("MTF", "modulus"), mtf)}
-{table(("output", "expression"), outs)}
-## Derived equations
-
-`derive(wing + clamps)`: {count_line(s)}. The parameter θ is 0 here (in the vehicle it is
-set to the mechanism's flapping angle); {deriv_text(s)} in derivative causality, folded
-into the hinge's equation. `clamp_heave.flow` and `clamp_roll.flow` are the clamps' flows
-(parameters, zero): they show where the body's heave and roll rates enter.
-
-{equations_md(eqs)}
-## Derived coefficients
+`derive(wing_harness(p))`: {count_line(s)}; {deriv_text(s)} in derivative causality,
+folded into the flap-axis equation of the turning body. That equation carries the
+configuration-dependent inertia and the full flat-plate law (SymPy operation count
+{ops}): too long to print usefully. The wing held still too (`clamp_hinge=True`) is
+stateless; its load is an output of the gust alone:
 
 {table(("quantity", "unit", "value"), crows)}
+## Outputs, as in the code
+
+{table(("output", "expression"), outs)}
+(and `ac_xn`, `ac_yn`, `f*_xn`, `f*_yn`: the world x, y of the aerodynamic centre and of
+each feather station, where gust fields are sampled.)
+
 ## Parameters
 
 {param_table(p, keys)}
@@ -591,67 +701,145 @@ into the hinge's equation. `clamp_heave.flow` and `clamp_roll.flow` are the clam
 
 
 # ---------------------------------------------------------------------------------------
-def page_feather(p: VehicleParameters, fig: Figures) -> str:
+def feather_hand_A(p: VehicleParameters, names: Sequence[str]) -> np.ndarray:
+    """The feather's A at rest by hand (the derivation of
+    tests/uav/test_feather_equations.py), in the state order ``names``."""
+    co = feather_coefficients(p, PER_WING)
+    m = p["feather.flap_mass"] + p["feather.coil_moving_mass"]
+    m_p = p["feather.pzt_mass"]
+    k_c, k_s, k_p = (p["feather.coil_stiffness"], p["feather.spring_stiffness"],
+                     p["feather.pzt_stiffness"])
+    n_l, n_p = p["feather.linkage_ratio"], p["feather.pzt_coupling"]
+    C_p, R_p = p["feather.pzt_capacitance"], p["feather.pzt_resistance"]
+    L, Bl, R_vc = (p["feather.coil_inductance"], p["feather.coil_force_constant"],
+                   p["feather.coil_resistance"])
+    k_amp = p["feather.amplifier_gain"]
+    c_f = co["k_f"] * p["flight.speed"]
+    K = co["K"]
+    g_s = (k_s + k_p) / (k_s * n_l)
+    i = {n: k for k, n in enumerate(names)}
+    pf, qc, qs, ps, qp, qe, lam, xi = (
+        i["p_I_flap"], i["q_coil_spring"], i["q_spring"], i["p_I_stack"], i["q_pzt_spring"],
+        i["q_pzt_cap"], i["p_coil_L"], i["x_xi"])
+    A = np.zeros((8, 8))
+    A[pf, pf], A[pf, qc], A[pf, qs], A[pf, lam] = -c_f / m, -k_c, -n_l * k_s, Bl / L
+    A[qc, pf] = 1 / m
+    A[qs, pf], A[qs, ps] = n_l / m, -1 / m_p
+    A[ps, qs], A[ps, qp], A[ps, qe] = k_s, -k_p, -n_p / C_p
+    A[qp, ps] = 1 / m_p
+    A[qe, ps], A[qe, qe] = n_p / m_p, -1 / (R_p * C_p)
+    A[lam, pf], A[lam, lam] = -Bl / m, -(k_amp + R_vc) / L
+    A[lam, qe], A[lam, xi] = k_amp * K * g_s / n_p, k_amp * K * g_s / (n_p * R_p)
+    A[xi, qe] = 1 / C_p
+    return A
+
+
+def page_feather(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]:
     h = feather_harness(p)
     s = derive(h)
-    eqs = sym_equations(s)
+    eqs = sym_short(s)
     lin = linearize(compile_model(s))
-    ev_text, nz = eig_list(np.linalg.eigvals(lin.A))
+    ev = np.linalg.eigvals(lin.A)
+    ev_text, nz = eig_list(ev)
+    names = [n.split(".")[-1] for n in lin.states]
+    A_hand = feather_hand_A(p, names)
+    dev = float(np.max(np.abs(lin.A - A_hand)) / np.max(np.abs(A_hand)))
+    nA = len(names)
+    arows = [(f"`{names[r_]}`",) + tuple(g(float(lin.A[r_, c_]), 4) if lin.A[r_, c_] else "·"
+                                          for c_ in range(nA)) for r_ in range(nA)]
+    counts = lin.pole_counts()
     co = feather_coefficients(p, PER_WING)
-    crows = [("area fraction per feather a = area_fraction / N", "1", g(co["a"])),
+    k_amp, R_vc = p["feather.amplifier_gain"], p["feather.coil_resistance"]
+    amp = h.elements["amp"].params
+    crows = [("area share per feather a = area_fraction / N", "1", g(co["a"])),
              ("flap area a S", "m²", g(co["area"])),
-             ("flap gust coefficient c_f = ½ ρ C_N V_ref a S", "N s/m", g(co["c_f"])),
-             ("wing gust coefficient c_w", "N s/m", g(co["c_w"])),
-             ("controller gain K = assist k_c / Bl", "A/m", g(co["K"]))]
+             ("k_f = ½ ρ C_N a S (the wing's law on the flap)", "kg/m", g(co["k_f"])),
+             ("air damping at rest c_f = k_f V (chordwise air V = flight speed)", "N s/m",
+              g(co["k_f"] * p["flight.speed"])),
+             ("controller gain K = assist k_c / Bl", "A/m", g(co["K"])),
+             ("current-loop DC gain k_amp/(k_amp + R_vc)", "1", g(k_amp / (k_amp + R_vc))),
+             ("PZT branch time constant R_p C_p", "s",
+              g(p["feather.pzt_resistance"] * p["feather.pzt_capacitance"])),
+             ("moving mass carried by the wing (flap + stack + coil)", "kg",
+              g(co["moving_mass"]))]
     keys = section_keys(p, "feather")
+    facts = {"ours_eigs": ev_text, "ours_counts": counts, "hand_dev": dev}
+    _, sv, vt = np.linalg.svd(lin.A)
+    null = [vt[k] for k in range(nA) if sv[k] < 1e-9 * sv[0]]
+    facts_null = "; ".join(
+        " + ".join(f"{g(float(c / v[np.argmax(np.abs(v))]), 3)} `{names[j]}`"
+                   for j, c in enumerate(v) if abs(c) > 1e-6 * np.abs(v).max())
+        for v in null) or "empty (no pole at the origin)"
     return f"""# EM covert feather (`featherbond.uav.feather`)
 
-One electromechanical covert feather (Sections 2 and 3.5, Fig. 4 and Fig. 9 of the
-paper): the gust pushes the *flap* on its hinge; through the *mechanical linkage* (TF
-n_l = 0.2) and a *spring* the flap drives the *piezoelectric stack* (mass, spring,
-electromechanical coupling n_p, capacitance C_p, resistance R_p to the amplifier); a
-*local controller* reads the flap's *displacement sensor* and commands the *voice coil*
-(inductance L_c, suspension stiffness k_c, force constant Bl), whose force opens the
-flap further; the open flap *vents* part of the gust through the wing.
+One electromechanical covert feather (Sections 2 and 3.5, Figs. 4 and 9 of the paper):
+the air pushes the **flap** on its hinge; through the **mechanical linkage** (TF n_l) and
+a **spring** the flap drives the **piezoelectric stack** (mass, spring, coupling n_p,
+capacitance C_p, resistance R_p). The PZT is the **sensor**: the local controller
+integrates its voltage and estimates the flap's deflection; a **current-mode amplifier**
+drives the **voice coil** (a moving-coil actuator: force constant Bl, coil resistance
+R_vc and inductance L_vc, moving mass, suspension stiffness k_c), whose force opens the
+flap further. The open flap is a **vent**: it removes its share of the wing's area from
+the wing's flat-plate law ([wing.md](wing.md), [gms.md](gms.md)).
 
-Laws and units (SI; all velocities and displacements positive in the gust's direction,
-up):
+- **air on the flap**: the air's velocity relative to the station normal to the wing,
+  w n_up − v_station (the wing sets both; the feather alone has 1 and 0), through the
+  wing's law on the flap's area, F = k_f sqrt(v_t² + v_rel²) v_rel;
+- **amplifier** (MSe `amp`): `{amp.get("effort", "")}`, a current loop of
+  gain k_amp with voltage saturation ±V_max, its reference
+  i_ref = clip(i_cmd + K x_est, ±I_max) (current saturation);
+- **PZT sensor**: the stack's current n_p v_stack = C_p dv/dt + v/R_p, so the integral
+  ξ of the PZT voltage (state `x_xi`, the paper's q5) gives the stack's deflection exactly,
+  x_stack = (C_p v + ξ/R_p)/n_p, and at rest the flap's,
+  x_est = x_stack (k_s + k_p)/(k_s n_l) (signal `x_est` = `{h.signals["x_est"]}`);
+- **vent**: opening s(x) = tanh((sqrt(x² + ε²) − ε)/x_o), ε = 0.05 x_o, x the coil
+  suspension's deflection; the wing's R law reads `f{{i}}.opening`;
+- Table 2's voice-coil inductance 0.89 is read as 0.89 mH (a moving-coil actuator; 0.89 H
+  would be a large relay coil).
 
-- flap (1-junction `flap`, velocity v_f = p_f/m_f): gust load c_f (w − v_f) (N, an R
-  on the 0-junction `air` between the gust's flow source and the flap), coil suspension
-  −k_c q_c, linkage spring −n_l k_s q_s, linkage force +n_l F_link (the paper's MSe),
-  voice-coil force +Bl i;
-- spring (0-junction): q_s' = n_l v_f − v_s; stack (1-junction, v_s = p_s/m_p):
-  k_s q_s − k_p q_p − n_p u_p; PZT (0-junction, u_p = q_e/C_p, V): q_e' = n_p v_s − u_p/R_p;
-- voice coil: a current source i_cmd + K x (A, the paper's MSf plus the local loop) with
-  the amplifier's shunt R_a: λ' = R_a (i_cmd + K x − i) − Bl v_f, i = λ/L_c;
-- sensor: x' = v_f (the paper's q5); vent opening s(x) = tanh((sqrt(x² + ε²) − ε)/x_o),
-  ε = 0.05 x_o, open for either sign of deflection.
-
-The vent is an R element whose flow (a s(x)/c_w) F follows the wing's load F: it takes
-no power from the feather, so the feather's eight equations do not depend on the wing.
+Eight states per feather, as in the paper. The reaction of the feather's internal forces
+on the wing (a few newtons over millimetres) is neglected: the feather acts on the
+vehicle through its vent.
 
 {doc_block("feather")}
 ## Bond graph
 
-Drawn with its `vent` loaded by an effort source `wing_load` standing for the wing's
-0-junction (the load F, input `F_wing`):
+The feather alone (`feather_harness`: still wing, chordwise air = flight speed
+{g(p["flight.speed"])} m/s):
 
-{fig.figure(h, "feather", "One EM covert feather, vent loaded by the wing's load")}
+{fig.figure(h, "feather", "One EM covert feather: flap, linkage, spring, PZT stack and "
+            "sensor, amplifier and voice coil")}
 ## Derived equations
 
-`derive(feather + wing_load)`: {count_line(s)}. Parameters stay symbols (values in the
-table below; K, c_f, a, c_w are derived for {PER_WING} feathers per wing).
+`derive(feather_harness(p))`: {count_line(s)}. Parameters stay symbols (values below;
+K and k_f derived for {PER_WING} feathers per wing). `Min`/`Max` are the amplifier's
+limits.
 
 {equations_md(eqs)}
 {state_table(s, FEATHER_UNITS, PAPER_OF)}
-Linearized alone at rest (`featherbond.bondgraph.linearize`), the eigenvalues of A are
-{ev_text} (1/s). The {nz} at the origin are the two conserved combinations x − q_c (the
-sensor integrates the same flow as the coil spring) and q_s + q_p − n_l q_c (the three
-springs of the linkage chain are kinematically tied); the fast real pole is the PZT's RC
-branch, −1/(R_p C_p). The term-by-term comparison with the paper's (11)-(18) is in
-[paper-equations.md](paper-equations.md); the test
-`tests/uav/test_feather_equations.py` checks A against a hand derivation.
+## A at rest, by hand and by the engine
+
+At rest (no air relative to the flap but the chordwise flight speed V, amplifier inside
+its limits) the flap's air damping is c_f = k_f V and the feather is linear. By hand,
+from the bond graph (the derivation in `tests/uav/test_feather_equations.py`), with
+m = m_f + m_vc, i = λ/L_vc and g_s = (k_s + k_p)/(k_s n_l):
+
+    p_f' = c_f (w − p_f/m) − k_c q_c − n_l k_s q_s + n_l F_link + Bl λ/L_vc
+    q_c' = p_f/m                         q_s' = n_l p_f/m − p_s/m_p
+    p_s' = k_s q_s − k_p q_p − n_p q_e/C_p
+    q_p' = p_s/m_p                       q_e' = n_p p_s/m_p − q_e/(R_p C_p)
+    λ'   = k_amp (i_cmd + K g_s (q_e + ξ/R_p)/n_p − λ/L_vc) − R_vc λ/L_vc − Bl p_f/m
+    ξ'   = q_e/C_p
+
+The engine's exact linearization (`linearize`) against this hand A: largest difference
+{g(dev, 2)} of the largest entry. The engine's A (rows d/dt of the state, columns the
+states, same order):
+
+{table(("",) + tuple(f"`{n}`" for n in names), arows)}
+Eigenvalues of A (1/s): {ev_text}. Pole counts (`pole_counts`): {counts["origin"]} at the
+origin, {counts["rhp"]} in the right half plane, {counts["lhp"]} in the left. The fast real
+pole is the PZT's RC branch near −1/(R_p C_p). The null space of A (the origin poles'
+eigenvectors, components above 1e-6 of the largest): {facts_null}.
 
 ## Derived coefficients ({PER_WING} feathers per wing)
 
@@ -661,9 +849,7 @@ branch, −1/(R_p C_p). The term-by-term comparison with the paper's (11)-(18) i
 {param_table(p, keys)}
 ## Assumptions
 
-{assumption_list(p, keys)}"""
-
-
+{assumption_list(p, keys)}""", facts
 # ---------------------------------------------------------------------------------------
 def steady_feather(p: VehicleParameters, per_wing: int, gust: float, t_end: float = 3.0,
                    overrides: dict[str, float] | None = None,
@@ -678,42 +864,25 @@ def steady_feather(p: VehicleParameters, per_wing: int, gust: float, t_end: floa
 
 
 def static_deflection(p: VehicleParameters, per_wing: int, gust: float) -> float:
-    """Closed form: c_f w / k_eff, k_eff = k_c (1 - assist) + n_l^2 k_s k_p/(k_s + k_p)
-    (at DC the PZT's R drains its charge, the coil current settles at K x)."""
+    """Closed form of the feather alone at rest under a steady gust ``gust`` (chordwise
+    air = flight speed): F = k_f sqrt(V^2 + w^2) w against k_c + n_l^2 k_s k_p/(k_s + k_p)
+    less the coil's force Bl i, i = g_a K x (g_a = k_amp/(k_amp + R_vc), the current
+    loop's DC gain), or g_a I_max where the reference saturates (at DC the PZT branch is
+    discharged and the estimate exact)."""
     co = feather_coefficients(p, per_wing)
     k_c, k_s, k_p = (p["feather.coil_stiffness"], p["feather.spring_stiffness"],
                      p["feather.pzt_stiffness"])
-    n_l = p["feather.linkage_ratio"]
-    k_eff = k_c * (1 - p["feather.controller_assist"]) + n_l ** 2 * k_s * k_p / (k_s + k_p)
-    return co["c_f"] * gust / k_eff
-
-
-def locality(p: VehicleParameters) -> dict[str, Any]:
-    """From the vehicle's Jacobian structure: which states each feather's rows use."""
-    v = Vehicle.build(p, feathers_per_wing=PER_WING)
-    sysm = v.system
-    rows, cols = (list(a) for a in v.model.jacobian_sparsity())
-    names = sysm.states
-
-    def owner(n: str) -> str:
-        core = n[2:]
-        parts = core.split(".")
-        return ".".join(parts[:2]) if len(parts) > 2 and parts[1].startswith("f") else "vehicle"
-
-    own = [owner(n) for n in names]
-    foreign: dict[str, set[str]] = {}
-    for r_, c_ in zip(rows, cols, strict=True):
-        if own[r_] != "vehicle" and own[c_] != own[r_]:
-            foreign.setdefault(names[r_], set()).add(names[c_])
-    coil = [i for i, n in enumerate(names) if n.endswith("coil_L")]
-    coil_cols = {names[i]: sorted({names[c_] for r_, c_ in zip(rows, cols, strict=True)
-                                   if r_ == i}) for i in coil}
-    users: set[str] = set()
-    for r_, c_ in zip(rows, cols, strict=True):
-        if own[r_] == "vehicle" and own[c_] != "vehicle":
-            users.add(names[c_].split(".")[-1])
-    return {"foreign": foreign, "coil_cols": coil_cols, "n_feathers": len(coil),
-            "vehicle_uses": sorted(users)}
+    n_l, Bl = p["feather.linkage_ratio"], p["feather.coil_force_constant"]
+    g_a = p["feather.amplifier_gain"] / (p["feather.amplifier_gain"]
+                                         + p["feather.coil_resistance"])
+    V = p["flight.speed"]
+    F = co["k_f"] * math.sqrt(V * V + gust * gust) * gust
+    k_mech = k_c + n_l ** 2 * k_s * k_p / (k_s + k_p)
+    x = F / (k_mech - Bl * g_a * co["K"])
+    i_max = p["feather.amplifier_current_limit"]
+    if abs(co["K"] * x) > i_max:
+        x = (F + math.copysign(Bl * g_a * i_max, x)) / k_mech
+    return x
 
 
 def page_gms(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]:
@@ -721,16 +890,16 @@ def page_gms(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]:
     co = feather_coefficients(p, PER_WING)
     t_eval = np.array([0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 3.0])
     r = steady_feather(p, PER_WING, gust, t_eval=t_eval)
-    r0 = steady_feather(p, PER_WING, gust, t_eval=t_eval,
-                        overrides={"feather.controller_assist": 0.0})
+    off = {"feather.controller_assist": 0.0}
+    r0 = steady_feather(p, PER_WING, gust, t_eval=t_eval, overrides=off)
     trows = []
     for k, t in enumerate(r.t):
         trows.append((g(t, 3), g(1e3 * r["deflection"][k]), g(r["opening"][k]),
-                      g(r["coil_current"][k]), g(r["pzt_voltage"][k]),
-                      g(1e3 * r0["deflection"][k]), g(r0["opening"][k])))
+                      g(r["coil_current"][k]), g(r["drive_voltage"][k]),
+                      g(r["pzt_voltage"][k]), g(1e3 * r0["deflection"][k]),
+                      g(r0["opening"][k])))
     x_ss = static_deflection(p, PER_WING, gust)
-    x_ss0 = static_deflection(p.override({"feather.controller_assist": 0.0}), PER_WING, gust)
-    # the wing held still in the gust, with its N feathers, as the engine solves it
+    x_ss0 = static_deflection(p.override(off), PER_WING, gust)
     wrows = []
     facts: dict[str, Any] = {}
     for n in (0, PER_WING):
@@ -742,132 +911,111 @@ def page_gms(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]:
             rw = simulate(mw, (0.0, 3.0), inputs=ins, atol=per_state_atol(sw), n_out=301)
             rw.raise_for_status()
             load0, load1 = float(rw["load"][0]), float(rw["load"][-1])
-            opening = float(rw["f1.opening"][-1])
-        else:  # no states: the load is an output of the inputs alone
+            opens = [float(rw[f"f{i}.opening"][-1]) for i in range(1, n + 1)]
+        else:
             load0 = load1 = float(mw.output(np.zeros(0), ins)[sw.outputs.index("load")])
-            opening = 0.0
-        formula = co["c_w"] * gust / (1 + n * feather_coefficients(p, max(n, 1))["a"] * opening)
-        wrows.append((n, sw.n_states, g(load0), g(load1), g(formula)))
+            opens = []
+        a = feather_coefficients(p, max(n, 1))["a"] if n else 0.0
+        formula = co["k_w"] * (1 - a * sum(opens)) * gust * gust
+        wrows.append((n, sw.n_states, g(load0), g(load1), g(sum(opens) / max(n, 1)),
+                      g(formula)))
         facts[f"load_{n}"] = load1
-    ratio = facts[f"load_{PER_WING}"] / facts["load_0"]
-    facts["reduction"] = 1 - ratio
-    # the number of feathers per wing
+    facts["reduction"] = 1 - facts[f"load_{PER_WING}"] / facts["load_0"]
     nrows = []
     for n in (1, 2, 4, 8, 16):
         c = feather_coefficients(p, n)
         rn = steady_feather(p, n, gust)
         x, s_ = float(rn["deflection"][-1]), float(rn["opening"][-1])
-        nrows.append((n, g(c["a"]), g(c["c_f"]), g(c["c_f"] * gust), g(1e3 * x),
-                      g(1e3 * static_deflection(p, n, gust)), g(s_, 5), g(n * c["a"] * s_),
-                      g(1 / (1 + n * c["a"] * s_))))
+        nrows.append((n, g(c["a"]), g(c["k_f"]), g(1e3 * x),
+                      g(1e3 * static_deflection(p, n, gust)), g(s_, 5), g(n * c["a"] * s_)))
     loc = locality(p)
-    coil_example = next(iter(loc["coil_cols"].items()))
     hw2 = wing_harness(p, 2)
     facts.update({"x_ss": float(r["deflection"][-1]), "s_ss": float(r["opening"][-1]),
                   "x_ss0": float(r0["deflection"][-1]), "s_ss0": float(r0["opening"][-1]),
-                  "i_ss": float(r["coil_current"][-1]), "foreign": loc["foreign"]})
+                  "i_ss": float(r["coil_current"][-1])})
     keys = ["feather.area_fraction", "feather.controller_assist", "feather.coil_force_constant",
-            "feather.full_open_deflection", "wing.normal_force_coefficient",
-            "wing.reference_gust", "flight.air_density", "flight.speed"]
-    foreign_text = ("none: every feather's eight equations use only that feather's own "
-                    "states" if not loc["foreign"] else
-                    "; ".join(f"`{k}` uses {sorted(v)}" for k, v in loc["foreign"].items()))
-    return f"""# The gust mitigation system (GMS): how a deflected feather lets the gust through
+            "feather.amplifier_gain", "feather.amplifier_current_limit",
+            "feather.amplifier_voltage_limit", "feather.full_open_deflection",
+            "wing.normal_force_coefficient", "flight.air_density", "flight.speed"]
+    cross = ("no feather's equations use another feather's states" if not loc["cross"] else
+             "; ".join(f"`{k}` uses {sorted(v)}" for k, v in loc["cross"].items()))
+    return f"""# The gust mitigation system (GMS): how an open feather lowers the wing's load
 
 The paper's GMS is {2 * PER_WING} EM covert feathers, {PER_WING} per wing (Section 2): "the EM
 feathers rotating to allow strong gusts to transpire through the airframe with little
-impedance". This page explains how featherbond models that, with numbers computed by
-`docs/build_docs.py` from the code.
+impedance". Every number on this page is computed by `docs/build_docs.py` from the code.
 
-## The vents are flows at the wing's 0-junction
+## The vent is a share of the wing's area
 
-The wing's gust load is the common effort F (N) of the wing's 0-junction `aero`
-([wing.md](wing.md)). The gust enters as a flow source, the vertical gust velocity
-w_gust (m/s). At a 0-junction the flows balance, so the gust velocity is shared out:
+The wing's load is a flat plate's normal force ([wing.md](wing.md)),
 
-- v_ac, the vertical velocity of the wing's aerodynamic centre (heave, roll and flap
-  through their MTFs): the part of the gust the wing "follows";
-- F / c_w, the flow into the wing's aerodynamic resistance `R_aero` (F = c_w v_rel):
-  the part of the gust the wing resists, which makes the load;
-- one flow per feather through its `vent`, an R element of the feather whose flow is
-  (a s_i / c_w) F: the air let through the wing by the open feather i, s_i ∈ [0, 1)
-  its opening (a smooth tanh of its flap deflection, 0 when closed).
+    F = k_w (1 − gms Σ_i a s_i) sqrt(V_t² + V_n²) V_n
 
-Hence w_gust = v_ac + F/c_w + Σ (a s_i/c_w) F, that is
+Each feather i covers a = area_fraction / N of the wing's area; open (s_i its opening,
+0 closed, up to 1 fully open, a smooth tanh of the flap's deflection) it lets the air
+through and removes that share from the plate. The wing's R law reads each feather's
+`f{{i}}.opening` signal: the vent takes no power from the feather; the feather sees the
+air at its own station (its own normal velocity and its own world position in a gust
+field). `gms` = 0 holds every vent shut: the same vehicle without mitigation, which is
+how the paper's "without GMS" runs are made ([../reproduce.md](../reproduce.md)).
 
-    F = c_w (w_gust − v_ac) / (1 + Σ_i a s_i)
-
-With every feather closed the load is the plain c_w (w_gust − v_ac); each open feather
-adds its area share a to the denominator. The vents take their flow at the wing's effort,
-so the loop "load → vent flow → load" is an algebraic loop, which the engine solves
-symbolically (it is linear in F). The vents dissipate (a s_i/c_w) F² ≥ 0: they are
-passive.
-
-{fig.figure(hw2, "gms_wing", "A wing with two feathers (boxes) on a clamped body: each "
-            "feather's `vent` port is bonded to the wing's 0-junction `aero`")}
+{fig.figure(hw2, "gms_wing", "A wing with two feathers (boxes) on a clamped torso; each "
+            "feather's opening enters the wing's aerodynamic resistance `R_aero`")}
 ## The local loop of each feather
 
-Each feather closes its own loop (Section 2: "every EM covert feather is having a
-closed loop feedback design ... not dependent on the main UAV controller"): the voice
-coil's current source is i_cmd + K x, with x the feather's own displacement sensor and
-K = assist k_c / Bl = {g(co["K"])} A/m. At rest the coil's force Bl K x cancels the
-fraction assist = {g(p["feather.controller_assist"])} of the coil suspension's stiffness,
-so the same gust opens the feather further. `i_cmd` stays free as the paper's MSf input
-for a vehicle controller to use; nothing in the model feeds vehicle states back into it.
+Each feather closes its own loop (Section 2: "not dependent on the main UAV controller"):
+the controller integrates its PZT's voltage, estimates the flap's deflection x_est and
+commands the amplifier i_ref = i_cmd + K x_est, K = assist k_c / Bl = {g(co["K"])} A/m: at
+rest the coil's force cancels the fraction assist = {g(p["feather.controller_assist"])}
+(times the current loop's DC gain) of the coil suspension's stiffness, so the same gust
+opens the feather further. `i_cmd` stays free, the paper's MSf input for a vehicle
+controller.
 
 Checked on the vehicle's Jacobian (`Vehicle.build`, {PER_WING} feathers per wing, the
-sparsity of ∂f/∂x), states of other parts used by a feather's equations: {foreign_text}.
-For example `{coil_example[0]}'` depends on {", ".join(f"`{c}`" for c in coil_example[1])}.
-The vehicle, in turn, sees its feathers only through their openings: the vehicle's
-equations use the feather states {", ".join(f"`{u}`" for u in loc["vehicle_uses"])}.
-
-## How the number of feathers per wing enters
-
-The feathers of one wing cover `feather.area_fraction` = {g(p["feather.area_fraction"])}
-of its area (an assumption), shared equally: a = area_fraction / N per feather. The flap
-of a feather takes the gust load of its own area, c_f = ½ ρ C_N V_ref a S = a c_w, so a
-feather's gust force and hence its deflection scale as 1/N, while the vents' total
-Σ a s_i can reach area_fraction whatever N. The table: each feather alone under a
-steady {g(gust)} m/s gust (3 s simulation), its steady deflection against the closed form
-c_f w / (k_c (1 − assist) + n_l² k_s k_p/(k_s + k_p)), and the load ratio
-F/F_closed = 1/(1 + N a s) of a wing held still with all N feathers in the gust:
-
-{table(("N per wing", "a", "c_f (N s/m)", "gust force (N)", "deflection (mm)",
-        "closed form (mm)", "opening s", "N a s", "F/F_closed"), nrows)}
-The springs are linear and the flap travel is not limited: at small N the computed
-deflections are far beyond a real feather's travel. The vents are full open from about
-x_o = {g(1e3 * p["feather.full_open_deflection"])} mm, so at the paper's N = {PER_WING} a
-{g(gust)} m/s gust opens every feather fully and the mitigation is set by area_fraction.
+sparsity of ∂f/∂x): {cross}. A feather's equations read the vehicle's states only through
+its station's motion ({", ".join(f"`{u}`" for u in loc["feather_reads"][:8])}
+{"..." if len(loc["feather_reads"]) > 8 else ""}); the vehicle's equations read the feathers
+through their openings, i.e. the states {", ".join(f"`{u}`" for u in loc["vehicle_uses"])}.
 
 ## A computed example: one feather in a steady {g(gust)} m/s gust
 
-The feather alone (`derive(feather + wing_load)`, {PER_WING} per wing), the gust stepped
-to {g(gust)} m/s at t = 0, simulated with featherbond (CVODES BDF, rtol 1e-6, the PZT
-charge with its own absolute tolerance). "No loop" is the same feather with
-`feather.controller_assist` = 0 (K = 0):
+The feather alone (`feather_harness`, {PER_WING} per wing, chordwise air
+{g(p["flight.speed"])} m/s), the gust stepped to {g(gust)} m/s at t = 0, CVODES BDF,
+rtol 1e-6. "No loop" is the same feather with `feather.controller_assist` = 0:
 
-{table(("t (s)", "deflection (mm)", "opening s", "coil current (A)", "PZT voltage (V)",
-        "no loop: deflection (mm)", "no loop: opening"), trows)}
-Steady state: deflection {g(1e3 * facts["x_ss"])} mm (closed form {g(1e3 * x_ss)} mm),
-opening {g(facts["s_ss"])}, coil current {g(facts["i_ss"])} A = K x; without the loop
-{g(1e3 * facts["x_ss0"])} mm (closed form {g(1e3 * x_ss0)} mm), opening
-{g(facts["s_ss0"])}. The PZT voltage decays to 0: the 5 Ω branch drains the charge
-(time constant R_p C_p = {g(p["feather.pzt_resistance"] * p["feather.pzt_capacitance"])} s),
-so the stack senses changes, not the steady gust.
+{table(("t (s)", "deflection (mm)", "opening s", "coil current (A)", "drive voltage (V)",
+        "PZT voltage (V)", "no loop: deflection (mm)", "no loop: opening"), trows)}
+Steady state: deflection {g(1e3 * facts["x_ss"])} mm against the closed form
+{g(1e3 * x_ss)} mm (the force k_f sqrt(V² + w²) w against the suspension and the linkage
+chain, less the coil's force, with the amplifier's current limit
+{g(p["feather.amplifier_current_limit"])} A where K x exceeds it); opening
+{g(facts["s_ss"])}, coil current {g(facts["i_ss"])} A. Without the loop
+{g(1e3 * facts["x_ss0"])} mm (closed form {g(1e3 * x_ss0)} mm), opening {g(facts["s_ss0"])}.
+The PZT voltage returns to 0: the sensor reads changes, and the controller's integral of
+it keeps the deflection estimate.
+
+## How the number of feathers per wing enters
+
+The flap of a feather takes the law on its own area, k_f = a k_w, so a feather's force
+scales as 1/N while the vents' total Σ a s_i can reach area_fraction =
+{g(p["feather.area_fraction"])} whatever N. Each feather alone under the steady
+{g(gust)} m/s gust (3 s):
+
+{table(("N per wing", "a", "k_f (kg/m)", "deflection (mm)", "closed form (mm)",
+        "opening s", "N a s"), nrows)}
+The vents are fully open from about x_o = {g(1e3 * p["feather.full_open_deflection"])} mm.
 
 ## The wing held in the gust, with and without its feathers
 
-The wing on a clamped body with its hinge clamped too (so v_ac = 0), every input named
-`*gust` at {g(gust)} m/s, simulated 3 s; the load is the wing's output `load`, computed by
-the engine from the graph (the algebraic loop solved), against c_w w / (1 + N a s) with the
-simulated opening s:
+The wing on a clamped torso with its hinge clamped too (`wing_harness(...,
+clamp_hinge=True)`, no chordwise air), every `*gust` input at {g(gust)} m/s, 3 s; the load
+is the engine's output `load` against k_w (1 − a Σ s_i) w² with the simulated openings:
 
-{table(("feathers", "states", "load at t = 0 (N)", "load at 3 s (N)", "formula (N)"), wrows)}
-The open feathers lower the held wing's gust load by {g(100 * facts["reduction"], 3)} %;
-fully open, the reduction would be area_fraction/(1 + area_fraction) =
-{g(100 * p["feather.area_fraction"] / (1 + p["feather.area_fraction"]), 3)} %
-(the paper reports 32 % less vertical displacement and 50 % in its earlier rigid-wing
-study; those are vehicle results, see the studies).
+{table(("feathers", "states", "load at t = 0 (N)", "load at 3 s (N)", "mean opening",
+        "formula (N)"), wrows)}
+The open feathers lower the held wing's load by {g(100 * facts["reduction"], 3)} % (at most
+area_fraction = {g(100 * p["feather.area_fraction"], 3)} % with every vent fully open). The
+vehicle's response (the paper's 32 % less heave) is in [../reproduce.md](../reproduce.md).
 
 ## Parameters that set the GMS
 
@@ -877,16 +1025,36 @@ study; those are vehicle results, see the studies).
 {assumption_list(p, keys)}""", facts
 
 
+def locality(p: VehicleParameters) -> dict[str, Any]:
+    """From the vehicle's Jacobian structure: which states each feather's rows use."""
+    v = Vehicle.build(p, feathers_per_wing=PER_WING)
+    names = v.system.states
+    rows, cols = (list(a) for a in v.model.jacobian_sparsity())
+
+    def owner(n: str) -> str:
+        parts = n[2:].split(".")
+        return ".".join(parts[:2]) if len(parts) > 2 and parts[1].startswith("f") else "vehicle"
+
+    own = [owner(n) for n in names]
+    cross: dict[str, set[str]] = {}
+    reads: set[str] = set()
+    users: set[str] = set()
+    for r_, c_ in zip(rows, cols, strict=True):
+        if own[r_] != "vehicle" and own[c_] != "vehicle" and own[c_] != own[r_]:
+            cross.setdefault(names[r_], set()).add(names[c_])
+        if own[r_] != "vehicle" and own[c_] == "vehicle":
+            reads.add(names[c_])
+        if own[r_] == "vehicle" and own[c_] != "vehicle":
+            users.add(names[c_].split(".")[-1])
+    return {"cross": cross, "feather_reads": sorted(reads), "vehicle_uses": sorted(users)}
+
+
 # ---------------------------------------------------------------------------------------
 def group_states(names: Sequence[str]) -> list[tuple[str, int, str]]:
     groups: dict[str, list[str]] = {}
     for n in names:
-        core = n[2:]
-        parts = core.split(".")
-        if len(parts) > 2 and parts[1].startswith("f"):
-            key = f"{parts[0]}.f*"
-        else:
-            key = parts[0]
+        parts = n[2:].split(".")
+        key = f"{parts[0]}.f*" if len(parts) > 2 and parts[1].startswith("f") else parts[0]
         groups.setdefault(key, []).append(n)
     out = []
     for k, v in groups.items():
@@ -898,107 +1066,160 @@ def group_states(names: Sequence[str]) -> list[tuple[str, int, str]]:
     return out
 
 
-def page_vehicle(p: VehicleParameters, fig: Figures, motor_facts: dict[str, float]) -> str:
-    builds = {}
-    for n in (0, PER_WING, 16):
-        builds[n] = Vehicle.build(p, feathers_per_wing=n)
+def phase_loss(p: VehicleParameters) -> dict[bool, list[float]]:
+    """Left-right crank angle difference after a 1e-6 roll kick, 0-feather vehicle,
+    independent drive trains (False) and one crankshaft (True), at t = 1, 2, 3 s."""
+    out: dict[bool, list[float]] = {}
+    for sync in (False, True):
+        v = Vehicle.build(p, feathers_per_wing=0, gravity="balanced", synchronized=sync)
+        x = v.system.x0.copy()
+        x[v.system.states.index("p_body.Ix")] = 1e-6
+        r = simulate(v.model, (0.0, 3.0), x0=x, n_out=301, rtol=1e-9, atol=v.atol(1e-12))
+        r.raise_for_status()
+        d = np.abs(np.asarray(r["mech_l.crank_angle"]) - np.asarray(r["mech_r.crank_angle"]))
+        out[sync] = [float(np.max(d[: k * 100 + 1])) for k in (1, 2, 3)]
+    return out
+
+
+def page_vehicle(p: VehicleParameters, fig: Figures,
+                 motor_facts: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    builds = {n: Vehicle.build(p, feathers_per_wing=n, gravity="balanced")
+              for n in (0, PER_WING, 16)}
     v = builds[PER_WING]
     s = v.system
     crow = []
     for n, vb in builds.items():
         sb = vb.system
         kinds = [x.kind for x in sb.state_info]
-        crow.append((n, sb.n_states, kinds.count("p") + kinds.count("q"), kinds.count("x"),
-                     len(sb.inputs), len(vb.controllable_inputs), len(vb.disturbance_inputs),
-                     len(sb.outputs), g(vb.timings["derive"] + vb.timings["compile"], 2)))
-    eig_rows = []
-    origin: dict[int, int] = {}
-    for n, vb in builds.items():
-        if n == 16:
-            continue
-        lin = vb.linearize()
-        ev = np.linalg.eigvals(lin.A)
-        scale = float(np.abs(ev).max())
-        nz = int(np.sum(np.abs(ev) < 1e-9 * scale))
-        rhp = int(np.sum(ev.real > 1e-9 * scale))
-        origin[n] = nz
-        eig_rows.append((n, f"{lin.A.shape[0]}×{lin.A.shape[1]}", nz, rhp,
-                         g(float(ev.real.max()), 3)))
-    r = v.simulate(5.0, n_out=2001)
-    r.raise_for_status()
-    sim_rows = [(f"`{k}`", unit, g(float(np.max(np.abs(r[k]))), 4)) for k, unit in (
-        ("wing_r.omega", "rad/s"), ("wing_r.theta", "rad"), ("mech_r.crank_speed", "rad/s"),
-        ("motor_r.speed", "rad/s"), ("motor_r.current", "A"), ("body.z", "m"))]
+        crow.append((n, sb.n_states, sb.n_states - 16 * n, kinds.count("p") + kinds.count("q"),
+                     kinds.count("x"), len(sb.inputs), len(vb.controllable_inputs),
+                     len(vb.disturbance_inputs), len(sb.outputs),
+                     g(vb.timings["derive"] + vb.timings["compile"], 2)))
+    setup = PaperSetup()
+    cache = VehicleCache()
+    # Newton's first law: the 0-feather vehicle (the feathers ride as masses either way)
+    ff_setup = PaperSetup(feathers_per_wing=0)
+    t_ff = 2.0
+    ff = force_free_check(ff_setup, p, cache, t_end=t_ff)
+    readings = wing_rate_readings(ff_setup, p, cache)
+    lz = run_linearization(setup, p, cache)
+    if not lz.ok:
+        raise RuntimeError(f"linearization failed: {lz.error}")
+    assert lz.full is not None and lz.siso is not None and lz.printed is not None
+    pl = phase_loss(p)
+    rrows = []
+    for at, rd in readings.items():
+        rrows.append((f"`{at}`", g(motor_facts[at]["w_formula"]),
+                      g(rd["wing_omega_max_rad_s"] or float("nan"), 3),
+                      g(rd["flapping_frequency_hz"] or float("nan"), 3), rd["status"]))
+    full = lz.full
     out_rows = [(f"`{o}`",) for o in s.outputs if o.startswith(("body.", "motor_r", "mech_r",
-                                                              "wing_r."))
-                and ".f" not in o]
+                                                              "wing_r.", "cm_", "H_", "E_pot",
+                                                              "mass"))
+                and ".f" not in o and not o.endswith(("_xn", "_yn"))]
+    facts = {"force_free": ff, "readings": readings, "counts": lz.counts,
+             "counts_printed": lz.counts_printed, "shapes": (full.A.shape, full.B.shape,
+                                                             full.C.shape),
+             "phase": pl, "n_states": s.n_states}
     keys = [it.key for it in p]
     n_assume = sum(1 for it in p if it.is_assumption)
     return f"""# The assembled vehicle (`featherbond.uav.vehicle`)
 
-`build_vehicle(p, feathers_per_wing)` joins the body, two motors, two slider-cranks and
-two wings carrying N feathers each (Section 3.6, the paper's Fig. 11): motor → mechanism
-(bond `drive_*`), mechanism → wing hinge (`hinge_*`), wing → body heave and roll
-(`heave_*`, `roll_*`). Each wing's flapping angle parameter θ is set to its mechanism's
-signal. `Vehicle.build` derives and compiles it. Left is side +1 (y > 0), right −1.
+`build_vehicle(p, feathers_per_wing)` is a Newton-consistent **multibody system**: the
+torso ([body.md](body.md)) and every part that moves relative to it, each a body
+attached through MTF kinematics (`featherbond.uav.multibody`, after Karnopp, Margolis &
+Rosenberg's 3D rigid bodies): each wing (a point mass at its centre of mass and a
+turning body about side·e_x, [wing.md](wing.md)), each connecting rod and crank
+([mechanism.md](mechanism.md)), each motor rotor ([motor.md](motor.md)). Each part keeps
+its own inertias and Euler junction structure; the engine reduces the dependent ones
+(derivative causality) into the vehicle's configuration-dependent mass matrix. Gravity
+acts on every mass along world down (`gravity="world"`) or is balanced by the mean lift
+(`gravity="balanced"`, the paper's assumption, g_n = 0; the scenarios use it, as the
+model has no lift). Left is side +1 (y > 0), right −1.
 
-{doc_block("vehicle")}
-## Bond graph (top level)
+## One crankshaft
 
-{fig.figure(build_vehicle(p, PER_WING), "vehicle", "The vehicle's top level: each "
-            "component a box with its ports (feathers inside the wings)")}
-## Sizes
+By default both motors drive **one crankshaft** (`synchronized=True`, SmartBird's single
+crank): a 1-junction `crankshaft` on which both gear outputs and both cranks sit, so the
+wings flap in phase. With the paper's two independent drive trains
+(`synchronized=False`) the free vehicle loses the phase: its antisymmetric motion (the
+torso rolling between the two motors) is unstable. Computed here: the 0-feather vehicle
+from its initial state with a 1e-6 kg m²/s roll kick, the largest left-right crank angle
+difference up to t = 1, 2, 3 s:
 
-{table(("feathers per wing", "states", "energy states (p, q)", "integrators", "inputs",
-        "controllable", "disturbances", "outputs", "derive + compile (s)"), crow)}
-The paper reports, at 8 feathers per wing, A 132×132, B 132×34 (2 Se motor voltages,
-16 MSf, 16 MSe) and C 34×132, with 17 gust disturbances, and a 260th-order model at 16
-per wing. Ours at {PER_WING} per wing has {s.n_states} states: {2 * PER_WING} feathers × 8
-(the paper's order per feather) = {2 * PER_WING * 8}, plus
-{s.n_states - 2 * PER_WING * 8} for the body, motors and mechanisms (six body momenta,
-two armature fluxes, two rotor momenta carrying the reduced mechanism and wing inertias,
-six body pose integrators and two crank angles). The controllable inputs match the
-paper's 34 (`Vehicle.controllable_inputs`), their power-conjugate outputs
-(`Vehicle.conjugate_outputs`) give a C of 34 rows; the disturbances are one gust per
-feather plus one per wing ({len(v.disturbance_inputs)}; the paper counts a single wing
-gust).
+{table(("drive", "1 s (rad)", "2 s (rad)", "3 s (rad)"),
+       [("independent (`synchronized=False`)",) + tuple(g(x, 3) for x in pl[False]),
+        ("one crankshaft (default)",) + tuple(g(x, 3) for x in pl[True])])}
+(the test `tests/uav/test_vehicle.py::test_independent_drive_trains_lose_their_phase`
+checks the same).
+
+## Newton's first law, computed
+
+`studies.paper.force_free_check` on the 0-feather vehicle: no air (every flat-plate
+coefficient 1e-30 of its value), no gravity, the motors flapping the wings, started from
+steady flapping with an extra 2 m/s heave and 5 rad/s roll, {g(t_ff)} s at rtol 1e-10. With
+no external force the centre of mass's world velocity and the angular momentum about it
+(outputs `cm_v*`, `H_*`) must stay constant while the parts move:
+
+{table(("quantity", "value"),
+       [("centre-of-mass speed at the start (m/s)", g(ff.get("speed_start_m_s") or 0.0, 4)),
+        ("largest relative drift of the centre-of-mass velocity",
+         g(ff.get("momentum_drift_rel") or float("nan"), 3)),
+        ("largest relative drift of the angular momentum",
+         g(ff.get("angular_momentum_drift_rel") or float("nan"), 3)),
+        ("solver status", ff["status"])])}
+## Orders
+
+{table(("feathers per wing", "states", "core", "energy states (p, q)", "integrators",
+        "inputs", "controllable", "disturbances", "outputs", "derive + compile (s)"), crow)}
+The core is {builds[0].system.n_states} states (the torso's six momenta and six pose
+integrators, per side the armature flux and the crank angle, and one momentum,
+{", ".join(f"`{n}`" for n in builds[0].system.states if n.endswith("rotor_J"))}, carrying the
+crankshaft with every inertia reduced onto it), plus 8 per feather: {s.n_states} at
+{PER_WING} per wing. The paper reports A 132×132, B 132×34, C 34×132 (4 + 128). Ours, from
+`linearize(inputs=Vehicle.controllable_inputs, outputs=Vehicle.conjugate_outputs)` at the
+steady flapping state (`run_linearization`): A {full.A.shape[0]}×{full.A.shape[1]}, B
+{full.B.shape[0]}×{full.B.shape[1]}, C {full.C.shape[0]}×{full.C.shape[1]} (the 34 inputs: 2
+motor voltages, {2 * PER_WING} current commands, {2 * PER_WING} linkage forces; the outputs
+their power conjugates).
 
 State groups at {PER_WING} feathers per wing:
 
 {table(("group", "states", "names"), group_states(s.states))}
-Inputs: {", ".join(f"`{u}`" for u in s.inputs[:6])}, ... ({len(s.inputs)} in all: per
-feather `gust`, `i_cmd`, `F_link`; per wing `gust`; per motor `V`).
+## Where Table 2's damping acts, on the vehicle
 
-Outputs of the body, the right motor, mechanism and wing (each feather adds
-{", ".join(f"`{o}`" for o in feather(p).outputs)}):
+`studies.paper.wing_rate_readings`: the 0-feather vehicle brought to steady symmetric
+flapping (`Vehicle.steady_flapping`, 24 s warm-up, mirror symmetry restored every 2 s),
+then 2 s of flapping; the top |ω| of the right wing and the flapping frequency from the
+mean crank speed, for each reading of `damping_at` ([motor.md](motor.md)), beside the
+motor's own no-load speed k V/(k² + Ra b_eff):
+
+{table(("damping_at", "motor no-load speed (rad/s)", "top wing rate (rad/s)",
+        "flapping frequency (Hz)", "status"), rrows)}
+The paper: "the top angular velocity of wing is about 12 rad/s" (Section 2). The vehicle's
+default is `gear_output`.
+
+## Linearization at steady flapping
+
+The {PER_WING}-per-wing vehicle at its steady flapping state, nominal inputs: pole counts
+of the SISO model `wing_r.gust` → `wing_r.load` (`pole_counts`): {lz.counts["origin"]} at the
+origin, {lz.counts["rhp"]} in the right half plane, {lz.counts["lhp"]} in the left. The same
+vehicle with the paper's printed feather equations (`feather_variant="printed"`, feathers
+at rest): {lz.counts_printed["origin"]} at the origin, {lz.counts_printed["rhp"]} in the right
+half plane ([paper-equations.md](paper-equations.md)). The flapping orbit itself is
+periodic, so a linearization at one instant of it is a snapshot, as 20-SIM's is.
+
+## Names
+
+{doc_block("vehicle")}
+Outputs of the torso, the right motor, mechanism and wing, and the vehicle's own (each
+feather adds {", ".join(f"`{o}`" for o in feather(p).outputs)}):
 
 {table(("output",), out_rows)}
-## Linearization at the initial state
+## Bond graph (top level)
 
-`Vehicle.linearize()` at x0 (straight flight at {g(p["flight.speed"])} m/s, crank at
-{g(p["mechanism.initial_crank_angle"], 4)} rad, everything else at rest), all inputs at
-their nominal values; eigenvalues of A counted with tolerance 1e-9 × max|λ|:
-
-{table(("feathers per wing", "A", "at the origin", "right half plane", "max Re λ"), eig_rows)}
-The {origin[PER_WING] - origin[0]} extra origin poles at {PER_WING} per wing
-({g((origin[PER_WING] - origin[0]) / (2 * PER_WING), 3)} per feather) are the feathers'
-conserved combinations (two each, see [feather.md](feather.md)). The paper's Fig. 17 shows
-"multiple poles at the origin and some in the right half plane" for its 132nd-order
-model; its printed feather equations alone are unstable (see
-[paper-equations.md](paper-equations.md)), ours are not.
-
-## Flapping without gust: a computed check
-
-A 5 s simulation from x0 at the nominal 7.2 V, no gust (`Vehicle.simulate`), peak
-magnitudes:
-
-{table(("signal", "unit", "peak magnitude over 0-5 s"), sim_rows)}
-The paper gives "the top angular velocity of wing is about 12 rad/s" (Section 2). With
-the motor damping of Table 2 read as rotor damping, the motor settles near
-{g(motor_facts["w_formula"], 3)} rad/s and the crank near
-{g(motor_facts["w_crank"], 3)} rad/s ([motor.md](motor.md)), so the wing's angular
-velocity stays an order of magnitude below the paper's.
-
+{fig.figure(build_vehicle(p, PER_WING), "vehicle", "The vehicle's top level: each "
+            "component a box with its ports (feathers inside the wings)")}
 ## All parameters
 
 {len(keys)} values, {n_assume} of them assumptions.
@@ -1006,7 +1227,7 @@ velocity stays an order of magnitude below the paper's.
 {param_table(p, keys)}
 ## All assumptions
 
-{assumption_list(p, keys)}"""
+{assumption_list(p, keys)}""", facts
 
 
 # =======================================================================================
@@ -1054,20 +1275,25 @@ def dim_check(lhs_state: Any, expr: Any,
     return dim_text(lhs), rows
 
 
-def paper_page(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]:
+
+
+def paper_page(p: VehicleParameters, fig: Figures,
+               vfacts: dict[str, Any]) -> tuple[str, dict[str, Any]]:
     facts: dict[str, Any] = {}
     # ---------------- (3)-(8): the body --------------------------------------------------
     body_checks = []
     body_text = []
-    for label, graph in (("body alone, `derive(body(p))`", body(p)),
-                         ("body with an effort source on each port", body_harness(p))):
+    for label, graph in (("torso alone, `derive(body(p))`", body(p)),
+                         ("torso with an effort source on each port", body_harness(p))):
         sb = derive(graph)
         fb, _ = sb.to_sympy()
         syms = {s.name: s for s in fb.free_symbols}
+
         def get(n: str, syms: dict[str, Any] = syms) -> Any:
             return syms.get(n, sp.Symbol(n))
 
-        m_, J = get("m"), {a: get(f"J{a}") for a in "xyz"}
+        m_ = get("m_torso") + 2 * get("m_motor")
+        J = {a: get(f"J{a}") for a in "xyz"}
         P = {a: get(f"p_M{a}") for a in "xyz"}
         PJ = {a: get(f"p_I{a}") for a in "xyz"}
         w = {a: PJ[a] / J[a] for a in "xyz"}
@@ -1084,16 +1310,20 @@ def paper_page(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]
             "p_Iz": ext["tau_z"] + J["x"] * w["x"] * PJ["y"] / J["y"]
             - J["y"] * w["y"] * PJ["x"] / J["x"],
         }
+        gn = get("g_n")
         lines = []
         ok_all = True
         for k, name in enumerate(sb.states[:6]):
-            ours = sp.simplify(fb[k])
-            diff = sp.simplify(ours - paper[name])
-            ok = diff == 0
+            ours = sp.expand(fb[k])
+            diff0 = sp.simplify(ours.subs(gn, 0) - paper[name])
+            grav = sp.factor(sp.simplify(ours - paper[name]))
+            ok = diff0 == 0
             ok_all &= ok
+            pad = " " * (len(name) + 5)
             lines.append(f"d{name}/dt  ours : {sp.sstr(ours)}\n"
-                         f"{' ' * (len(name) + 5)}paper: {sp.sstr(sp.simplify(paper[name]))}"
-                         f"\n{' ' * (len(name) + 5)}ours - paper = {sp.sstr(diff)}")
+                         f"{pad}paper: {sp.sstr(sp.expand(paper[name]))}\n"
+                         f"{pad}(ours - paper) at g_n = 0: {sp.sstr(diff0)}\n"
+                         f"{pad}ours - paper (the weight): {sp.sstr(grav)}")
         body_checks.append((label, "equal" if ok_all else "DIFFERENT"))
         body_text.append(f"**{label}** ({count_line(sb)}):\n\n" + code("\n".join(lines)))
         facts.setdefault("body_equal", []).append(ok_all)
@@ -1101,31 +1331,15 @@ def paper_page(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]
     # ---------------- (9)-(10): kinematics and moduli ------------------------------------
     gw, gm = wing(p, -1, 0), mechanism(p)
     wing_mtf = [(f"`wing.{nm}`", f"`{el.params['modulus']}`") for nm, el in gw.elements.items()
-                if el.kind == "MTF"]
+                if el.kind == "MTF" and nm.startswith("T_ac")]
     mech_mtf = [(f"`mechanism.{nm}`", f"`{el.params['modulus']}`")
-                for nm, el in gm.elements.items() if el.kind == "MTF"]
+                for nm, el in gm.elements.items()
+                if el.kind == "MTF" and not nm.startswith(("rod_T",))]
     tip = gw.outputs["tip_height"]
 
-    # ---------------- (11)-(18): the feather ---------------------------------------------
-    h = feather_harness(p)
-    sf = derive(h)
-    f_sym, _ = sf.to_sympy()
-    ours_syms = {s.name: s for s in f_sym.free_symbols}
-    O = {n: ours_syms.get(n, sp.Symbol(n)) for n in (
-        "p_coil_L", "p_I_flap", "p_I_stack", "q_coil_spring", "q_spring", "q_pzt_spring",
-        "q_pzt_cap", "x_x_sense", "L_c", "m_f", "k_c", "k_s", "C_p", "R_p", "n_p", "n_l",
-        "gust", "m_p", "k_p", "c_f", "Bl", "R_a", "K", "i_cmd", "F_link")}
+    # ---------------- (11)-(18): the printed feather, typed in and from the code ----------
     p1, p2, p3, q1, q2, q3, q4, q5 = sp.symbols("p1 p2 p3 q1 q2 q3 q4 q5")
     ic, mm, l_, I1, Ii, Cc, C1, C2, R, Sf_ = sp.symbols("ic m l I_1 I C C_1 C_2 R S_f")
-    to_paper = {O["p_coil_L"]: p1, O["p_I_flap"]: p2, O["p_I_stack"]: p3,
-                O["q_coil_spring"]: q1, O["q_spring"]: q2, O["q_pzt_spring"]: q3,
-                O["q_pzt_cap"]: q4, O["x_x_sense"]: q5, O["L_c"]: Ii, O["m_f"]: I1,
-                O["k_c"]: 1 / Cc, O["k_s"]: 1 / C1, O["C_p"]: C2, O["R_p"]: R, O["n_p"]: mm,
-                O["n_l"]: l_, O["gust"]: Sf_}
-    order = [("p1", "p_coil_L", "(11)"), ("q1", "q_coil_spring", "(12)"),
-             ("p2", "p_I_flap", "(13)"), ("q2", "q_spring", "(14)"),
-             ("p3", "p_I_stack", "(15)"), ("q3", "q_pzt_spring", "(16)"),
-             ("q4", "q_pzt_cap", "(17)"), ("q5", "x_x_sense", "(18)")]
     printed = {
         "p1": ic * p3 + ic * q3,
         "q1": p2 / I1,
@@ -1136,135 +1350,104 @@ def paper_page(p: VehicleParameters, fig: Figures) -> tuple[str, dict[str, Any]]
         "q4": mm / I1 * p2 - R / C2 * q4,
         "q5": p2 / (l_ * I1),
     }
-    ours_paper = {}
-    for ps, on, _ in order:
-        ours_paper[ps] = sp.expand(f_sym[sf.states.index(on)].subs(to_paper))
-    # dimensions (kg, m, s, A); the paper's symbols under the mapping, and ours
-    N_, V_, A_, MPS, MOM, M_, VS, Q_ = ((1, 1, -2, 0), (1, 2, -3, -1), (0, 0, 0, 1),
-                                        (0, 1, -1, 0), (1, 1, -1, 0), (0, 1, 0, 0),
-                                        (1, 2, -2, -1), (0, 0, 1, 1))
+    order = [("p1", "(11)"), ("q1", "(12)"), ("p2", "(13)"), ("q2", "(14)"), ("p3", "(15)"),
+             ("q3", "(16)"), ("q4", "(17)"), ("q5", "(18)")]
+    # the mapped values, from the vehicle file (I: Table 2's 0.89 as printed, in H)
+    fp = feather_printed(p)
+    num = {ic: p["feather.pzt_coupling"], mm: p["feather.pzt_coupling"],
+           l_: p["feather.linkage_ratio"], I1: p["feather.flap_mass"],
+           Ii: float(fp.parameters["I"].value), Cc: 1 / p["feather.coil_stiffness"],
+           C1: 1 / p["feather.spring_stiffness"], C2: p["feather.pzt_capacitance"],
+           R: p["feather.pzt_resistance"]}
+    exact = {k: sp.nsimplify(v, rational=True) for k, v in num.items()}
+    sfp = derive(fp)
+    fpr, _ = sfp.to_sympy()
+    code_eqs = [(n, e) for n, e in zip(sfp.states, list(fpr), strict=True)]
+    N_, MPS, MOM, M_, VS, Q_ = ((1, 1, -2, 0), (0, 1, -1, 0), (1, 1, -1, 0), (0, 1, 0, 0),
+                                (1, 2, -2, -1), (0, 0, 1, 1))
     dims = {p1: VS, p2: MOM, p3: MOM, q1: M_, q2: M_, q3: M_, q4: Q_, q5: M_,
             Ii: (1, 2, -2, -2), I1: (1, 0, 0, 0), Cc: (-1, 0, 2, 0), C1: (-1, 0, 2, 0),
             C2: (-1, -2, 4, 2), R: (1, 2, -3, -2), l_: (0, 0, 0, 0), ic: (0, -1, 1, 1),
-            mm: (0, -1, 1, 1), Sf_: MPS, O["m_p"]: (1, 0, 0, 0), O["k_p"]: (1, 0, -2, 0),
-            O["c_f"]: (1, 0, -1, 0), O["Bl"]: (1, 1, -2, -1), O["R_a"]: (1, 2, -3, -2),
-            O["K"]: (0, -1, 0, 1), O["i_cmd"]: A_, O["F_link"]: N_}
-    del V_
+            mm: (0, -1, 1, 1), Sf_: MPS}
+    del N_
     state_sym = {"p1": p1, "p2": p2, "p3": p3, "q1": q1, "q2": q2, "q3": q3, "q4": q4,
                  "q5": q5}
-    eq_rows = []
     dim_rows = []
     bad_paper = 0
-    bad_ours = 0
-    for ps, _on, label in order:
-        pr = sp.expand(printed[ps].subs(ic, mm))
-        ou = ours_paper[ps]
-        tp, to = set(sp.Add.make_args(pr)), set(sp.Add.make_args(ou))
-        common = tp & to
-        only_p = tp - to
-        only_o = to - tp
-
-        def fmt(ts: set[Any]) -> str:
-            return ", ".join(f"`{sp.sstr(t)}`" for t in sorted(ts, key=sp.sstr)) or "—"
-
-        eq_rows.append((label, f"`{ps}' = {sp.sstr(printed[ps])}`",
-                        f"`{ps}' = {sp.sstr(ou)}`", fmt(common), fmt(only_p), fmt(only_o)))
+    for ps, label in order:
         lhs, rp = dim_check(state_sym[ps], printed[ps], dims)
-        _, ro = dim_check(state_sym[ps], ou, dims)
         bad_paper += sum(1 for *_, ok in rp if not ok)
-        bad_ours += sum(1 for *_, ok in ro if not ok)
-        dim_rows.append((label, lhs,
-                         "; ".join(f"`{t}` [{d}] {'✓' if ok else '✗'}" for t, d, ok in rp),
-                         "; ".join(f"`{t}` [{d}] {'✓' if ok else '✗'}" for t, d, ok in ro)))
-    facts["dim_bad_paper"], facts["dim_bad_ours"] = bad_paper, bad_ours
+        dim_rows.append((label, f"`{ps}' = {sp.sstr(printed[ps])}`", lhs,
+                         "; ".join(f"`{t}` [{d}] {'✓' if ok else '✗'}" for t, d, ok in rp)))
+    facts["dim_bad_paper"] = bad_paper
 
-    # ---------------- eigenvalues: printed (as printed, sign flipped) and ours ------------
-    vals = {ic: 0.478, mm: 0.478, l_: 0.2, I1: 0.018, Ii: 0.89, Cc: 1 / 589.0, C1: 1 / 30.0,
-            C2: 1.5e-7, R: 5.0}
-    exact = {ic: sp.Rational(478, 1000), mm: sp.Rational(478, 1000), l_: sp.Rational(1, 5),
-             I1: sp.Rational(18, 1000), Ii: sp.Rational(89, 100), Cc: sp.Rational(1, 589),
-             C1: sp.Rational(1, 30), C2: sp.Rational(15, 10 ** 8), R: sp.Integer(5)}
     xs = [p1, p2, p3, q1, q2, q3, q4, q5]
     lam = sp.Symbol("lambda")
     eig_rows = []
     printed_info: dict[str, Any] = {}
-    for tag, sign in (("as printed", 1), ("printed, p3' = −q5", -1)):
+    A_pr = np.zeros((8, 8))
+    for tag, sign in (("as printed (SymPy, exact)", 1), ("printed, p3' = −q5", -1)):
         rhs = [printed[k.name] if k is not p3 else sign * q5 for k in xs]
         Asym = sp.Matrix(rhs).jacobian(sp.Matrix(xs))
-        A_num = np.array(Asym.subs(vals).evalf(), dtype=float)
-        A_ex = Asym.subs(exact)
-        cp = sp.Poly(A_ex.charpoly(lam).as_expr(), lam)
+        A_num = np.array(Asym.subs(num).evalf(), dtype=float)
+        if sign == 1:
+            A_pr = A_num
+        cp = sp.Poly(Asym.subs(exact).charpoly(lam).as_expr(), lam)
         coeffs = cp.all_coeffs()
-        n_zero_roots = 0
+        n_zero = 0
         for c in reversed(coeffs):
-            if c == 0:
-                n_zero_roots += 1
-            else:
+            if c != 0:
                 break
-        rank = A_ex.rank()
-        quintic = [float(c) for c in coeffs[: len(coeffs) - n_zero_roots]]
+            n_zero += 1
+        rank = Asym.subs(exact).rank()
+        rest = [float(c) for c in coeffs[: len(coeffs) - n_zero]]
         ev = np.linalg.eigvals(A_num)
         text, _ = eig_list(ev, rel=1e-12)
         scale = float(np.abs(ev).max())
         unstable = [z for z in ev if z.real > 0 and abs(z) > 1e-12 * scale]
-        eig_rows.append((tag, text, n_zero_roots, 8 - rank,
-                         ", ".join(g(c, 4) for c in quintic)))
-        printed_info[tag] = {"unstable": unstable, "zeros": n_zero_roots, "geo": 8 - rank,
-                             "coeffs": quintic, "fast": float(ev.real.min())}
-    lin = linearize(compile_model(sf))
-    ev_o = np.linalg.eigvals(lin.A)
-    text_o, nz_o = eig_list(ev_o, rel=1e-12)
-    rank_o = int(np.linalg.matrix_rank(lin.A))
-    rank_o2 = int(np.linalg.matrix_rank(lin.A @ lin.A))
-    fast_o = float(ev_o.real.min())
-    eig_rows.append(("ours (featherbond linearize, at rest)", text_o, nz_o, 8 - rank_o, "—"))
-    # the conserved combinations of ours and of the printed system
-    names = lin.states
-    e = {n: np.eye(8)[names.index(n)] for n in names}
-    n_l = p["feather.linkage_ratio"]
-    cons_o = {"x − q_c": e["x_x_sense"] - e["q_coil_spring"],
-              "q_s + q_p − n_l q_c": e["q_spring"] + e["q_pzt_spring"]
-              - n_l * e["q_coil_spring"]}
-    cons_o_res = {k: float(np.abs(v @ lin.A).max()) for k, v in cons_o.items()}
-    A_pr = np.array(sp.Matrix([printed[k.name] for k in xs]).jacobian(sp.Matrix(xs))
-                    .subs(vals).evalf(), dtype=float)
-    ep = np.eye(8)
-    cons_p = {"q2 − q1": ep[4] - ep[3], "q5 − q1/l": ep[7] - ep[3] / 0.2}
-    cons_p_res = {k: float(np.abs(v @ A_pr).max()) for k, v in cons_p.items()}
-    facts.update({"printed": printed_info, "ours_eigs": text_o, "ours_zero": nz_o,
-                  "ours_fast": fast_o})
-    unst = printed_info["as printed"]["unstable"]
-    un_text = eig_list(np.array(unst))[0] if unst else "none"
-    efold = 1 / max(z.real for z in unst) if unst else float("inf")
-    rc_printed = -5.0 / 1.5e-7
-    rc_true = -1 / (5.0 * 1.5e-7)
-    coupling = p["feather.pzt_coupling"]
-    map_rows = [
-        ("p1", "`p_coil_L`", "voice-coil flux linkage λ", "V s", "I = 0.89 H ↔ `L_c`"),
-        ("p2", "`p_I_flap`", "flap momentum", "kg m/s", "I1 = 0.018 kg ↔ `m_f`"),
-        ("p3", "`p_I_stack`", "PZT stack momentum", "kg m/s",
-         "(stack mass 0.008 kg ↔ `m_p`: absent from (11)-(18))"),
-        ("q1", "`q_coil_spring`", "voice-coil suspension deflection", "m",
-         "C = 1/589 m/N ↔ 1/`k_c`"),
-        ("q2", "`q_spring`", "spring deflection", "m", "C1 = 1/30 m/N ↔ 1/`k_s`"),
-        ("q3", "`q_pzt_spring`", "PZT spring deflection", "m",
-         "(PZT stiffness 24 N/m ↔ `k_p`: absent from (11)-(18))"),
-        ("q4", "`q_pzt_cap`", "PZT charge", "C", "C2 = 1.5e-7 F ↔ `C_p`, R = 5 Ω ↔ `R_p`"),
-        ("q5", "`x_x_sense`", "displacement sensor", "m", "l = 0.2 ↔ `n_l`"),
-        ("ic, m", "`n_p`", "PZT coupling", "C/m", f"0.478 ↔ `n_p` = {g(coupling)}"),
-        ("S_f", "`gust`", "gust on the feather", "m/s", "enters ours through c_f"),
-    ]
-    p_ev = printed_info["as printed"]
+        eig_rows.append((tag, text, n_zero, 8 - rank, ", ".join(g(c, 4) for c in rest)))
+        printed_info[tag] = {"unstable": unstable, "zeros": n_zero, "geo": 8 - rank,
+                             "coeffs": rest, "fast": float(ev.real.min())}
+    # the printed variant of the library, linearized by the engine
+    lin_p = linearize(compile_model(sfp))
+    cnt_p = lin_p.pole_counts()
+    order_code = [f"x_{k.name}" for k in xs]
+    perm = [lin_p.states.index(n) for n in order_code]
+    A_code = lin_p.A[np.ix_(perm, perm)]
+    code_dev = float(np.max(np.abs(A_code - A_pr)) / np.max(np.abs(A_pr)))
+    eig_rows.append(("`feather_printed(p)`, engine `linearize`",
+                     eig_list(lin_p.poles(), rel=1e-12)[0], cnt_p["origin"], "—", "—"))
+    lin_o = linearize(compile_model(derive(feather_harness(p))))
+    cnt_o = lin_o.pole_counts()
+    eig_rows.append(("ours, `feather(p)` at rest", eig_list(lin_o.poles())[0],
+                     cnt_o["origin"], "—", "—"))
+    facts.update({"printed": printed_info, "printed_counts": cnt_p, "ours_counts": cnt_o})
+    p_ev = printed_info["as printed (SymPy, exact)"]
     f_ev = printed_info["printed, p3' = −q5"]
+    un_text = eig_list(np.array(p_ev["unstable"]))[0] if p_ev["unstable"] else "none"
+    efold = 1 / max(z.real for z in p_ev["unstable"]) if p_ev["unstable"] else float("inf")
     neg_as = [g(c) for c in p_ev["coeffs"] if c < 0]
-    neg_fl = [g(c) for c in f_ev["coeffs"] if c < 0]
     flip_stab = ("every nonzero eigenvalue is stable" if not f_ev["unstable"] else
                  "eigenvalues remain in the right half plane: "
                  + eig_list(np.array(f_ev["unstable"]))[0])
-    ev_o_scale = float(np.abs(ev_o).max())
-    ours_unst = [z for z in ev_o if z.real > 0 and abs(z) > 1e-12 * ev_o_scale]
-    ours_stab = ("all other eigenvalues are stable" if not ours_unst else
-                 "UNSTABLE eigenvalues: " + eig_list(np.array(ours_unst))[0])
+    R_v, C_v = num[R], num[C2]
+    map_rows = [
+        ("p1", "`p_coil_L`", "voice-coil flux linkage λ", "V s",
+         f"I = {g(num[Ii])} (printed; ours L_vc = {g(p['feather.coil_inductance'])} H)"),
+        ("p2", "`p_I_flap`", "flap (+ coil) momentum", "kg m/s", f"I1 = {g(num[I1])} kg"),
+        ("p3", "`p_I_stack`", "PZT stack momentum", "kg m/s",
+         f"(stack mass {g(p['feather.pzt_mass'])} kg: absent from (11)-(18))"),
+        ("q1", "`q_coil_spring`", "voice-coil suspension deflection", "m",
+         f"C = 1/{g(1 / num[Cc])} m/N"),
+        ("q2", "`q_spring`", "spring deflection", "m", f"C1 = 1/{g(1 / num[C1])} m/N"),
+        ("q3", "`q_pzt_spring`", "PZT spring deflection", "m",
+         f"(PZT stiffness {g(p['feather.pzt_stiffness'])} N/m: absent from (11)-(18))"),
+        ("q4", "`q_pzt_cap`", "PZT charge", "C", f"C2 = {g(C_v)} F, R = {g(R_v)} Ω"),
+        ("q5", "`x_xi`", "the controller's integral of the PZT voltage", "V s",
+         f"l = {g(num[l_])} (printed q5' = p2/(l I1))"),
+        ("ic, m", "`n_p`", "PZT coupling", "C/m", f"{g(num[ic])}"),
+        ("S_f", "`gust`", "air on the feather", "m/s", "ours through the flap's flat-plate law"),
+    ]
     text = f"""# The paper's equations (3)-(18) beside ours
 
 Everything on this page is computed by `docs/build_docs.py`: the engine's derived
@@ -1273,34 +1456,36 @@ eigenvalues. The paper is S. H. Abbasi, A. Mahmood, A. Khaliq, J. Robotics 2021,
 
 ## (3)-(8): the rigid body
 
-The paper's Euler equations, as printed, with ω_c = PJ_c / J_c (the body's rates are the
-flows of its angular inertias):
+The paper's Euler equations, as printed, with ω_c = PJ_c / J_c:
 
     ṗx = Fx + m ωz Py/m − m ωy Pz/m      ṗJx = τx + Jy ωy PJz/Jz − Jz ωz PJy/Jy
     ṗy = Fy + m ωx Pz/m − m ωz Px/m      ṗJy = τy + Jz ωz PJx/Jx − Jx ωx PJz/Jz
     ṗz = Fz + m ωy Px/m − m ωx Py/m      ṗJz = τz + Jx ωx PJy/Jy − Jy ωy PJx/Jx
 
-i.e. **Ṗ** = **F** − **ω** × **P**, **L̇** = **τ** − **ω** × **L**. The engine derives the body
-(`uav.body.body(p)`, six I elements and the Euler junction structure of six MGYs) and
-SymPy checks `simplify(ours − paper) == 0` for each momentum:
+i.e. **Ṗ** = **F** − **ω** × **P**, **L̇** = **τ** − **ω** × **L**. The engine derives the torso
+(`body(p)`: six I elements, the Euler junction structure of six MGYs, the weight as three
+MSe, m = m_torso + 2 m_motor). SymPy checks `simplify(ours − paper) == 0` with g_n = 0
+for each momentum, and prints what remains with gravity: −m g_n **z**_b, the weight in
+body axes (**z**_b = (−sin θ, sin φ cos θ, cos φ cos θ)):
 
-{table(("derivation", "result for the six momenta"), body_checks)}
+{table(("derivation", "six momenta at g_n = 0"), body_checks)}
 {"".join(body_text)}
-(`p_M*` are the paper's P, `p_I*` its PJ; the body's six pose integrators are not in
-(3)-(8) and are not compared.)
+(`p_M*` are the paper's P, `p_I*` its PJ; the pose integrators are not in (3)-(8).) In the
+vehicle the torso's **F** and **τ** are the reactions of the parts attached to it
+([vehicle.md](vehicle.md)).
 
 ## (9)-(10): wing kinematics and the MTF moduli
 
-The paper: y = l sin θ (9); V_y = (l cos θ) ω and (x1 cos θ) F = τ (10), with "l cos θ
-and x1 cos θ the transformer moduli". Ours:
+The paper: y = l sin θ (9); V_y = (l cos θ) ω and (x1 cos θ) F = τ (10), "l cos θ and
+x1 cos θ the transformer moduli". Ours:
 
 - (9) is the wing's output `tip_height = {tip}`, l = span/2 − root_offset.
-- (10) is an MTF from the flap rate ω to the vertical velocity of a point of the wing.
-  A (modulated) transformer has one modulus for both directions (e1 = m e2, f2 = m f1),
-  which is what keeps it power-conserving; as printed, (10) uses l for the velocity and
-  x1 for the torque. We use the same modulus both ways: x1 cos θ with x1 = l/2 for the
-  aerodynamic load (at the aerodynamic centre) and d cos θ with d = l/2 for the wing's
-  mass (at its centre of mass); the roll rate p enters through side (y_r + x cos θ).
+- (10) becomes 3D: the aerodynamic centre's velocity normal to the wing, from the torso's
+  velocities and the flap rate, through MTFs with one modulus each way (a transformer's
+  e1 = m e2, f2 = m f1 keeps power; as printed, (10) uses l for the velocity and x1 for
+  the torque). For a level torso the flap term is x1 ω, the world vertical part of it
+  x1 cos θ ω: the paper's modulus. The wing's mass is a point mass at d = l/2 with its own
+  MTFs ([wing.md](wing.md)).
 - The slider-crank's MTFs (the paper's Fig. 7, moduli not printed) are the exact
   derivatives of the geometry with respect to the crank angle ([mechanism.md](mechanism.md)).
 
@@ -1309,102 +1494,71 @@ and x1 cos θ the transformer moduli". Ours:
 
 ### The states, mapped
 
-Our feather (`feather.py`) has the paper's eight states in the same roles. One plausible
-mapping of the printed symbols to Table 2 (from `reference.md`): ic = m = 0.478 the
-coupling, l = 0.2 the linkage, I1 = 0.018 the flap, I = 0.89 the voice coil,
-C = 1/589, C1 = 1/30, C2 = 1.5e-7, R = 5.
+Our feather (`feather.py`, [feather.md](feather.md)) has the paper's eight states in the
+same roles (one mapping of the printed symbols to Table 2, from `reference.md`):
 
-{table(("paper", "ours", "role", "unit", "parameters"), map_rows)}
-### Our eight equations, as derived by the engine
+{table(("paper", "ours", "role", "unit", "printed parameter"), map_rows)}
+### The printed equations in the library
 
-`derive(feather + wing_load)` ([feather.md](feather.md)), parameters as symbols:
+`featherbond.uav.feather.feather_printed(p)` types (11)-(18) in literally (a variant of the
+vehicle, `feather_variant="printed"`; not power-consistent, used only to count its
+poles). Derived by the engine, parameters as symbols (S_f is `gust*n_up − v_station`):
 
-{equations_md(sym_equations(sf))}
-### Term by term
+{equations_md(code_eqs)}
+Its linearization by the engine equals the A of the printed equations typed in below
+(with the mapped values) to a relative {g(code_dev, 2)}.
 
-Ours rewritten in the paper's symbols (the substitution above; k_c = 1/C, k_s = 1/C1,
-our `m_p`, `k_p`, `c_f`, `Bl`, `R_a`, `K`, `i_cmd`, `F_link` have no printed
-counterpart), split into the terms both have, the terms only the paper has and the terms
-only we have (ic is set to m for the comparison):
-
-{table(("eq.", "printed", "ours (paper symbols)", "common", "only printed",
-        "only ours"), eq_rows)}
-### Dimensions
+### Dimensions of the printed equations
 
 Each term's dimension under the mapping (kg, m, s, A; ic and m in C/m, l dimensionless)
-against the left-hand side's: ✓ matches, ✗ does not. Printed: {bad_paper} terms do
-not match; ours: {bad_ours}.
+against the left-hand side's: ✓ matches, ✗ does not. {bad_paper} printed terms do not
+match. Ours are derived from a bond graph, every bond carrying a power: consistent by
+construction.
 
-{table(("eq.", "lhs", "printed terms", "our terms"), dim_rows)}
-### Equation by equation
+{table(("eq.", "printed", "lhs", "terms"), dim_rows)}
+### Equation by equation, against ours
 
-- **(11) ṗ1 = ic p3 + ic q3** (coil flux). The voltage across the voice coil cannot be a
-  multiple of a momentum plus the same multiple of a displacement: the two terms differ
-  by kg/s whatever unit ic has. Ours: λ̇ = R_a (i_cmd + K q5 − λ/L_c) − Bl p2/m_f: the
-  amplifier drives the coil (current source with shunt R_a, the local loop K q5 from the
-  sensor) and the flap's velocity induces the back-emf through the gyrator Bl. The coil
-  is coupled to the flap (which its shaft pushes, Fig. 4), not to the PZT stack.
-- **(12) q̇1 = p2/I1** agrees exactly: the coil suspension deflects with the flap.
-- **(13) ṗ2 = (ic/l)(p3 + q3) − q1/C − q2/C1 − (m/C2) q4** (flap). −q1/C agrees (coil
-  suspension). The spring acts through the linkage, so its force reaches the flap
-  multiplied by the linkage ratio: ours −l q2/C1 (the printed −q2/C1 lacks l). The
-  (ic/l)(p3 + q3) terms again add a momentum to a displacement (✗). The term −(m/C2) q4
-  is dimensionally a force (coupling × PZT voltage), but in ours the PZT pushes the
-  stack, and reaches the flap only through the spring; the flap also gets the gust load
-  c_f (S_f − p2/I1), the coil force Bl p1/I and the linkage force l F_link.
-- **(14) q̇2 = p2/I1** (spring): the spring sits between the linkage and the stack, so
-  ours is q̇2 = l p2/I1 − p3/m_p (linkage side minus stack side). As printed q2 and q1
-  integrate the same flow, so q2 − q1 is conserved (a pole at the origin).
-- **(15) ṗ3 = q5** (stack). A momentum's rate is a force; q5 is a displacement (✗), and
-  the sensor state cannot drive the stack. Ours: ṗ3 = q2/C1 − k_p q3 − m q4/C2 (spring,
-  PZT spring, PZT voltage through the coupling). **Sign**: the printed system is
-  unstable (below); flipping this one sign, ṗ3 = −q5, makes every nonzero eigenvalue
-  stable, which suggests a sign slip in print; we adopt neither, since the term itself
-  cannot be right.
-- **(16) q̇3 = S_f − p2/(l I1) − p1/I** (PZT spring). Velocities and a current (p1/I is
-  the coil current, A) are added (✗): the printed equation mixes the coil's electrical
-  flow into a mechanical spring. In ours the gust is not a flow imposed on a spring but a
-  flow source behind the flap's aerodynamic resistance c_f (so a held flap feels the
-  force c_f S_f, as the wing does), and the PZT spring deflects with the stack:
-  q̇3 = p3/m_p.
-- **(17) q̇4 = (m/I1) p2 − (R/C2) q4** (PZT charge). The coupling current m × velocity
-  is right in kind, but driven by the stack's velocity in ours (p3/m_p), not the flap's.
-  **−(R/C2) q4** is not an RC branch: the current through R is the capacitor's voltage
-  over R, q4/(R C2). As printed it has the dimension {dim_text(dim_of(R / C2 * q4, dims))}
-  instead of A, and it puts a pole at −R/C2 = {g(rc_printed)} 1/s (time constant
-  {g(-1 / rc_printed)} s) instead of −1/(R C2) = {g(rc_true)} 1/s ({g(-1 / rc_true)} s).
-  Ours has −q4/(R C2); the engine's fastest pole is {g(fast_o)} 1/s.
-- **(18) q̇5 = p2/(l I1)** (sensor). The sensor integrates the flap velocity, exactly as
-  the coil suspension q1 does (12), so it adds no information: q5 − q1/l is conserved
-  and is a pole at the origin. Ours has the same redundancy (q̇5 = p2/I1 = q̇1, the test
-  `tests/uav/test_feather_equations.py` checks that the two rows of A are identical);
-  we keep q5 because the paper has it and because the local loop reads it. Per feather
-  this is one of the origin poles of the paper's Fig. 17; with 16 feathers, 16 of them.
+- **(11) ṗ1 = ic p3 + ic q3** (coil flux): a momentum and a displacement added (✗). Ours:
+  λ' = V_amp − R_vc λ/L_vc − Bl v_f, the amplifier's voltage (a current loop on
+  i_cmd + K x_est, with voltage and current limits) across the coil, its resistance and
+  the back-emf of the flap it pushes.
+- **(12) q̇1 = p2/I1** agrees: the coil suspension deflects with the flap.
+- **(13)** (flap): −q1/C agrees; the spring reaches the flap through the linkage, so ours
+  has −l q2/C1 (printed −q2/C1); the (ic/l)(p3 + q3) terms add a momentum to a
+  displacement (✗); the PZT acts on the stack, not on the flap. Ours adds the air's
+  flat-plate force, the coil force Bl i and the linkage force l F_link.
+- **(14) q̇2 = p2/I1** (spring): it sits between the linkage and the stack, ours
+  q̇2 = l p2/I1 − p3/m_p. As printed q2 − q1 is conserved (a pole at the origin).
+- **(15) ṗ3 = q5** (stack): a force equal to a displacement (✗). Ours:
+  ṗ3 = q2/C1 − k_p q3 − m q4/C2. Flipping its sign (ṗ3 = −q5) makes the printed system's
+  nonzero eigenvalues stable (below), which suggests a sign slip; we adopt neither.
+- **(16) q̇3 = S_f − p2/(l I1) − p1/I** (PZT spring): velocities and a current added (✗).
+  Ours: q̇3 = p3/m_p; the air enters through the flap's resistance.
+- **(17) q̇4 = (m/I1) p2 − (R/C2) q4** (PZT charge): the coupling current is right in
+  kind (ours driven by the stack, m p3/m_p); −(R/C2) q4 is not an RC branch: the
+  current through R is q4/(R C2). As printed its pole is at −R/C2 = {g(-R_v / C_v)} 1/s
+  instead of −1/(R C2) = {g(-1 / (R_v * C_v))} 1/s.
+- **(18) q̇5 = p2/(l I1)** (sensor): it integrates the flap velocity as q1 does, so
+  q5 − q1/l is conserved. Ours: the PZT is the sensor, q5 = ξ integrates its voltage
+  (ξ' = q4/C2), and the controller's estimate (C_p v + ξ/R_p)/n_p is the stack's deflection
+  exactly.
 
-### Eigenvalues
+### Eigenvalues of one feather
 
-Printed system with the mapped values (SymPy's exact characteristic polynomial; the
-eigenvalues by numpy), and ours (featherbond's exact linearization of the feather alone
-at rest):
+Printed with the mapped values (SymPy's exact characteristic polynomial, the eigenvalues
+by numpy), the library's printed variant (engine), and ours at rest:
 
-{table(("system", "eigenvalues (1/s)", "zero roots (algebraic)", "independent "
-        "eigenvectors at 0", "characteristic polynomial ÷ λ³ (coefficients, highest first)"),
-       eig_rows)}
-- **As printed** the characteristic polynomial is λ^{p_ev["zeros"]} times a quintic with
-  the negative coefficient(s) {", ".join(neg_as) or "none"}, so it cannot be stable (a
-  stable polynomial has all coefficients positive): the unstable pair is {un_text}
-  (e-folding time {g(efold, 3)} s). Zero is a {p_ev["zeros"]}-fold root with only
-  {p_ev["geo"]} eigenvectors: a Jordan block, so some state combination grows linearly
-  in time. The conserved combinations q2 − q1 and q5 − q1/l are exact
-  (max |v A| = {g(max(cons_p_res.values()), 2)}).
-- **With p3' = −q5** the quintic's coefficients are all positive (negative ones:
-  {", ".join(neg_fl) or "none"}) and {flip_stab}; the triple zero
-  and its Jordan block remain.
-- **Ours** has {nz_o} eigenvalues at the origin with {8 - rank_o} independent
-  eigenvectors (rank A = {rank_o}, rank A² = {rank_o2}: no Jordan block, nothing grows),
-  the conserved x − q_c and q_s + q_p − n_l q_c (max |v A| =
-  {g(max(cons_o_res.values()), 2)}); {ours_stab}. The PZT's RC
-  pole is at {g(fast_o)} 1/s = −1/(R_p C_p).
+{table(("system", "eigenvalues (1/s)", "zero roots", "independent eigenvectors at 0",
+        "characteristic polynomial ÷ λ^k (coefficients, highest first)"), eig_rows)}
+- **As printed** the polynomial has the negative coefficient(s) {", ".join(neg_as) or "none"}:
+  the unstable pair is {un_text} (e-folding {g(efold, 3)} s). Zero is a
+  {p_ev["zeros"]}-fold root with {p_ev["geo"]} eigenvectors (a Jordan block).
+- **With p3' = −q5**: {flip_stab}.
+- **The printed variant** has {cnt_p["rhp"]} right-half-plane poles per feather
+  (`pole_counts`): on the {PER_WING}-per-wing vehicle at steady flapping,
+  {vfacts["counts_printed"]["rhp"]} right-half-plane poles of `wing_r.gust` →
+  `wing_r.load`, against {vfacts["counts"]["rhp"]} with ours ([vehicle.md](vehicle.md)).
+- **Ours**: {cnt_o["origin"]} at the origin, {cnt_o["rhp"]} in the right half plane.
 """
     return text, facts
 
@@ -1417,20 +1571,20 @@ def page_index(p: VehicleParameters, fig: Figures, facts: dict[str, Any]) -> str
                   f"**not drawn** when this was generated ({fig.why}); re-run the script "
                   "once Graphviz is installed")
     pages = [
-        ("[body.md](body.md)", "6-DOF rigid body, equations (1)-(8)"),
-        ("[motor.md](motor.md)", "DC motors with battery and gear"),
-        ("[mechanism.md](mechanism.md)", "slider-crank flapping mechanisms"),
-        ("[wing.md](wing.md)", "rigid beam wings and their gust load, (9)-(10)"),
-        ("[feather.md](feather.md)", "the EM covert feather, (11)-(18)"),
-        ("[gms.md](gms.md)", "the gust mitigation system: how an open feather lowers the "
-                             "wing's load"),
-        ("[vehicle.md](vehicle.md)", "the assembled vehicle: sizes, names, linearization"),
-        ("[paper-equations.md](paper-equations.md)", "the paper's (3)-(18) beside ours, "
-                                                     "term by term"),
+        ("[body.md](body.md)", "the torso: 6-DOF rigid body, (3)-(8), world-frame gravity"),
+        ("[motor.md](motor.md)", "DC motors, two-stage gear, the three damping readings"),
+        ("[mechanism.md](mechanism.md)", "slider-crank: crank and rod as bodies"),
+        ("[wing.md](wing.md)", "wings: 3D kinematics, flat-plate law, masses carried"),
+        ("[feather.md](feather.md)", "the EM covert feather: amplifier, PZT sensor, A at rest"),
+        ("[gms.md](gms.md)", "the gust mitigation system: vents as a share of the wing's area"),
+        ("[vehicle.md](vehicle.md)", "the multibody vehicle: crankshaft, Newton's first law, "
+                                     "orders, damping readings, linearization"),
+        ("[paper-equations.md](paper-equations.md)", "the paper's (3)-(18) beside ours"),
     ]
     body_ok = all(facts.get("body_equal", [False]))
-    pr = facts["printed"]["as printed"]
-    unstable = eig_list(np.array(pr["unstable"]))[0] if pr["unstable"] else "none"
+    v = facts["vehicle"]
+    ff = v["force_free"]
+    rd = v["readings"]
     return f"""# The flapping-wing UAV with EM covert feathers: model documentation
 
 featherbond rebuilds the bond-graph model of Abbasi, Mahmood & Khaliq (J. Robotics 2021,
@@ -1438,27 +1592,34 @@ featherbond rebuilds the bond-graph model of Abbasi, Mahmood & Khaliq (J. Roboti
 covert feathers, the gust mitigation system (GMS). The vehicle is built in
 `src/featherbond/uav/` from the parameter file `src/featherbond/uav/data/smartbird.toml`
 ({len(list(p))} values, each with its unit and source; {n_assume} are assumptions, listed on
-each page with their reasons).
+each page with their reasons). It is a multibody system: the torso and every moving part
+(wings, rods, cranks, rotors) a body attached to it through MTF kinematics.
 
-These pages are generated from the code by `python docs/build_docs.py`: parameter
-tables from `VehicleParameters.load()`, bond graphs {draw_state}, equations from the
-engine's `derive` (through SymPy), numbers from its simulator and linearization.
+These pages are generated from the code by `python docs/build_docs.py`: parameter tables
+from `VehicleParameters.load()`, bond graphs {draw_state}, equations from the engine's
+`derive` (through SymPy), numbers from its simulator and linearization.
 
 {table(("page", "contents"), pages)}
-## Key findings of the comparison with the paper
+## Key findings
 
-- The body's six momentum equations derived by the engine equal the paper's (3)-(8)
-  symbolically: {"yes" if body_ok else "NO (see paper-equations.md)"}.
-- The printed feather equations (11)-(18) are not dimensionally consistent
-  ({facts["dim_bad_paper"]} terms of the wrong dimension under the mapping of
-  [paper-equations.md](paper-equations.md); ours: {facts["dim_bad_ours"]}). As printed they
-  are unstable (eigenvalues {unstable}); flipping p3' = −q5 stabilises the nonzero
-  eigenvalues. Ours, linearized at rest: {facts["ours_eigs"]}.
-- The printed −(R/C2) q4 puts the PZT pole at {g(facts["printed"]["as printed"]["fast"])}
-  1/s; an RC branch, as in ours, gives {g(facts["ours_fast"])} 1/s.
+- The torso's six momentum equations equal the paper's (3)-(8) symbolically with
+  g_n = 0: {"yes" if body_ok else "NO (see paper-equations.md)"}; with gravity they add the
+  weight −m g_n **z**_b.
+- Newton's first law on the free, flapping vehicle without air or gravity: the centre of
+  mass's velocity drifts by a relative {g(ff.get("momentum_drift_rel") or float("nan"), 2)},
+  the angular momentum by {g(ff.get("angular_momentum_drift_rel") or float("nan"), 2)}.
+- {v["n_states"]} states at {PER_WING} feathers per wing (17 + 8 per feather); A, B, C of
+  {v["shapes"][0][0]}×{v["shapes"][0][1]}, {v["shapes"][1][0]}×{v["shapes"][1][1]},
+  {v["shapes"][2][0]}×{v["shapes"][2][1]} (the paper: 132×132, 132×34, 34×132).
+- Top wing rate in steady flapping: {", ".join(
+        f"{g(r['wing_omega_max_rad_s'] or float('nan'), 3)} rad/s (`{at}`)"
+        for at, r in rd.items())}; the paper: about 12 rad/s.
+- The printed feather equations (11)-(18): {facts["dim_bad_paper"]} terms of the wrong
+  dimension; {facts["printed_counts"]["rhp"]} right-half-plane poles per feather. Ours at
+  rest: {facts["ours_counts"]["rhp"]}.
 - A held wing in a 25 m/s gust carries {g(facts["gms"]["load_0"])} N without feathers and
-  {g(facts["gms"]["load_8"])} N with 8 open feathers ({g(100 * facts["gms"]["reduction"], 3)} %
-  less); see [gms.md](gms.md).
+  {g(facts["gms"][f"load_{PER_WING}"])} N with {PER_WING} open feathers
+  ({g(100 * facts["gms"]["reduction"], 3)} % less); see [gms.md](gms.md).
 """
 
 
@@ -1471,19 +1632,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not fig.available:
         print(f"note: drawings skipped: {fig.why}", file=sys.stderr)
     facts: dict[str, Any] = {}
-    write("body.md", page_body(p, fig))
+
+    def stage(name: str, text: str) -> None:
+        write(name, text)
+        print(f"  ({time.perf_counter() - t0:.1f} s)")
+
+    stage("body.md", page_body(p, fig))
     motor_text, facts["motor"] = page_motor(p, fig)
-    write("motor.md", motor_text)
-    write("mechanism.md", page_mechanism(p, fig))
-    write("wing.md", page_wing(p, fig))
-    write("feather.md", page_feather(p, fig))
+    stage("motor.md", motor_text)
+    stage("mechanism.md", page_mechanism(p, fig))
+    stage("wing.md", page_wing(p, fig))
+    feather_text, facts["feather"] = page_feather(p, fig)
+    stage("feather.md", feather_text)
     gms_text, facts["gms"] = page_gms(p, fig)
-    write("gms.md", gms_text)
-    write("vehicle.md", page_vehicle(p, fig, facts["motor"]))
-    paper_text, pf = paper_page(p, fig)
+    stage("gms.md", gms_text)
+    vehicle_text, facts["vehicle"] = page_vehicle(p, fig, facts["motor"])
+    stage("vehicle.md", vehicle_text)
+    paper_text, pf = paper_page(p, fig, facts["vehicle"])
     facts.update(pf)
-    write("paper-equations.md", paper_text)
-    write("index.md", page_index(p, fig, facts))
+    stage("paper-equations.md", paper_text)
+    stage("index.md", page_index(p, fig, facts))
     print(f"drawings: {len(fig.made)} made ({', '.join(fig.made)})"
           + (f", {len(fig.failed)} missing ({', '.join(fig.failed)})" if fig.failed else ""))
     print(f"done in {time.perf_counter() - t0:.1f} s")
