@@ -1365,10 +1365,11 @@ def paper_page(p: VehicleParameters, fig: Figures,
     code_eqs = [(n, e) for n, e in zip(sfp.states, list(fpr), strict=True)]
     N_, MPS, MOM, M_, VS, Q_ = ((1, 1, -2, 0), (0, 1, -1, 0), (1, 1, -1, 0), (0, 1, 0, 0),
                                 (1, 2, -2, -1), (0, 0, 1, 1))
-    dims = {p1: VS, p2: MOM, p3: MOM, q1: M_, q2: M_, q3: M_, q4: Q_, q5: M_,
-            Ii: (1, 2, -2, -2), I1: (1, 0, 0, 0), Cc: (-1, 0, 2, 0), C1: (-1, 0, 2, 0),
-            C2: (-1, -2, 4, 2), R: (1, 2, -3, -2), l_: (0, 0, 0, 0), ic: (0, -1, 1, 1),
-            mm: (0, -1, 1, 1), Sf_: MPS}
+    dims: dict[Any, tuple[int, ...]] = {
+        p1: VS, p2: MOM, p3: MOM, q1: M_, q2: M_, q3: M_, q4: Q_, q5: M_,
+        Ii: (1, 2, -2, -2), I1: (1, 0, 0, 0), Cc: (-1, 0, 2, 0), C1: (-1, 0, 2, 0),
+        C2: (-1, -2, 4, 2), R: (1, 2, -3, -2), l_: (0, 0, 0, 0), ic: (0, -1, 1, 1),
+        mm: (0, -1, 1, 1), Sf_: MPS}
     del N_
     state_sym = {"p1": p1, "p2": p2, "p3": p3, "q1": q1, "q2": q2, "q3": q3, "q4": q4,
                  "q5": q5}
@@ -1605,13 +1606,14 @@ from `VehicleParameters.load()`, bond graphs {draw_state}, equations from the en
 - The torso's six momentum equations equal the paper's (3)-(8) symbolically with
   g_n = 0: {"yes" if body_ok else "NO (see paper-equations.md)"}; with gravity they add the
   weight −m g_n **z**_b.
-- Newton's first law on the free, flapping vehicle without air or gravity: the centre of
+- Newton's first law on the free, flapping vehicle (no feathers, no air, no gravity,
+  2 s): the centre of
   mass's velocity drifts by a relative {g(ff.get("momentum_drift_rel") or float("nan"), 2)},
   the angular momentum by {g(ff.get("angular_momentum_drift_rel") or float("nan"), 2)}.
 - {v["n_states"]} states at {PER_WING} feathers per wing (17 + 8 per feather); A, B, C of
   {v["shapes"][0][0]}×{v["shapes"][0][1]}, {v["shapes"][1][0]}×{v["shapes"][1][1]},
   {v["shapes"][2][0]}×{v["shapes"][2][1]} (the paper: 132×132, 132×34, 34×132).
-- Top wing rate in steady flapping: {", ".join(
+- Top wing rate in steady flapping of the 0-feather vehicle, per damping reading: {", ".join(
         f"{g(r['wing_omega_max_rad_s'] or float('nan'), 3)} rad/s (`{at}`)"
         for at, r in rd.items())}; the paper: about 12 rad/s.
 - The printed feather equations (11)-(18): {facts["dim_bad_paper"]} terms of the wrong
