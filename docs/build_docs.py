@@ -621,6 +621,7 @@ def page_wing(p: VehicleParameters, fig: Figures) -> str:
              (f"the same, k_w × {g(gust)}² (no chordwise air on a clamped body)", "N",
               g(co["k_w"] * gust ** 2))]
     keys = section_keys(p, "wing") + ["flight.air_density", "body.root_offset"]
+    incid = math.degrees(math.atan2(gust, p["flight.speed"]))
     return f"""# Rigid beam wing (`featherbond.uav.wing`)
 
 Each wing is a rigid beam (Section 3.4), a body of its own hinged to the torso at
@@ -651,12 +652,13 @@ is in the world). Its normal part V_n and chordwise part V_t give the force alon
     F = k_w (1 − gms Σ_i a s_i) sqrt(V_t² + V_n²) V_n,     k_w = ½ ρ C_N S
 
 an R element `R_aero` (law `{law}`) at the 0-junction `aero`, where the wind's normal
-component (MSf `gust_src`, w **n**·e_z) meets the aerodynamic centre's normal velocity
+component (MSf `gust_src`, w **n**·**z**_b, **z**_b the world up in body axes) meets
+the aerodynamic centre's normal velocity
 (MTFs from the torso's velocities and the flap). Its power F V_n ≥ 0: the air only takes
 energy. Each open feather removes its share a = area_fraction/N of the area (s_i its
 opening, [gms.md](gms.md)); `gms` = 0 holds every vent shut. For small incidence the law
-is linear in the incidence with slope C_N per rad; at the paper's gust (about 79° at
-5 m/s) it is the flat plate's cross-flow force.
+is linear in the incidence with slope C_N per rad; at the paper's {g(gust)} m/s gust met at
+{g(p["flight.speed"])} m/s (incidence {g(incid, 3)}°) it is the flat plate's cross-flow force.
 
 {table(("MTF (into `aero`)", "modulus"), mtf)}
 ## Masses carried
