@@ -367,7 +367,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a vehicle-file value, or a scenario setting as "
                         "paper.<field>=value (e.g. paper.duration=5); repeatable")
     r.add_argument("--quick", action="store_true",
-                   help="short configuration for tests: 1.5 s, two sensitivity entries")
+                   help="short configuration for tests: 4 s from an 8 s warm-up, a fixed 1 m "
+                        "gust (no calibration), one sensitivity key")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.add_argument("--quiet", "-q", action="store_true", help="no stage log on stderr")
     r.add_argument("--single-file", action="store_true",

@@ -668,17 +668,22 @@ def calibrate_gust_length(setup: PaperSetup, params: VehicleParameters,
     from scipy.optimize import brentq
 
     target = setup.calibration_target
-    evals: list[tuple[float, float | None]] = []
+    evals: list[dict[str, Any]] = []
+    seen: dict[float, float] = {}  # Brent's method starts by re-evaluating the bracket
 
     def peak(length: float) -> float:
+        if length in seen:
+            return seen[length]
         run = run_scenario("heave_no_gms", setup, params, cache, reference=reference,
                            length_m=length)
         tp = run.turning_peak("dev:cm_z") if run.complete else {"value": None, "kind": ""}
         val = tp["value"]
         if val is None:  # no peak in the run: the largest deviation, flagged
             val = run.peak("dev:cm_z") if run.complete else float("nan")
-        evals.append({"length_m": length, "z_m": _finite(abs(val)), "kind": tp["kind"]})
-        return abs(float(val)) - target
+        z = abs(float(val))
+        evals.append({"length_m": length, "z_m": _finite(z), "kind": str(tp["kind"])})
+        seen[length] = z - target
+        return seen[length]
 
     lo, hi = (float(x) for x in setup.calibration_bracket)
     rec: dict[str, Any] = {"name": CALIBRATION["name"], "unit": CALIBRATION["unit"],
@@ -694,7 +699,8 @@ def calibrate_gust_length(setup: PaperSetup, params: VehicleParameters,
                              f"at {lo:g} m and {f_hi + target:.4g} m at {hi:g} m")
         else:
             rec["value"] = float(brentq(peak, lo, hi, xtol=1e-4, rtol=1e-4, maxiter=40))
-            last = min(evals, key=lambda e: abs(e["length_m"] - rec["value"]))
+            value = rec["value"]
+            last = min(evals, key=lambda e: abs(float(e["length_m"]) - value))
             rec["status"] = "ok" if last["kind"] in ("turned", "settled") else (
                 f"ok, but the calibrated run's z deviation is {last['kind'] or 'incomplete'} "
                 "at the end of the run: the target is matched by its largest value in the run")

@@ -82,7 +82,7 @@ def build_vehicle(params: VehicleParameters | None = None, feathers_per_wing: in
     return g
 
 
-def _world(vec: tuple[str, str, str], row: int) -> str:
+def _world(vec: Sequence[str], row: int) -> str:
     """World component ``row`` (1..3) of a body-axes vector (expressions)."""
     return " + ".join(f"body.R{row}{k + 1}*({c})" for k, c in enumerate(vec))
 
@@ -130,14 +130,26 @@ def _world_outputs(g: BondGraph, n: int) -> None:
         h[0].append(hx)
         h[1].append(f"{cth}*{hy} - {sth}*{hz}")
         h[2].append(f"{sth}*{hy} + {cth}*{hz}")
-        for spin, j in ((f"motor_{s}.rotor_J", f"motor_{s}.Jr"),
-                        (f"mech_{s}.crank_body_J", f"mech_{s}.Jc"),
-                        (f"mech_{s}.rod_rot_J", f"mech_{s}.Jrod")):
-            h[0].append(f"({j})*{spin}.f")
+        for spin, inertia in ((f"motor_{s}.rotor_J", f"motor_{s}.Jr"),
+                              (f"mech_{s}.crank_body_J", f"mech_{s}.Jc"),
+                              (f"mech_{s}.rod_rot_J", f"mech_{s}.Jrod")):
+            h[0].append(f"({inertia})*{spin}.f")
     hb = tuple(" + ".join(t) for t in h)
     for k, c in enumerate("xyz"):
         g.output(f"H_{c}", _world(hb, k + 1))
     g.output("E_pot", "body.g_n*M_total*cm_z")
+
+
+@dataclass(frozen=True)
+class _FieldAt:
+    """``build`` of a :class:`SignalInput`: a gust field at the world x, y of two outputs."""
+
+    field: Any
+    x: str
+    y: str
+
+    def __call__(self, sym: Mapping[str, Any]) -> Any:
+        return self.field.casadi(sym[self.x], sym[self.y], sym["t"])
 
 
 @dataclass
@@ -184,8 +196,9 @@ class Vehicle:
         synchronized : bool
             ``True`` (default): both motors drive one crankshaft, so the wings flap in
             phase (SmartBird's single crank). ``False``: the paper's two independent drive
-            trains; their phase difference is then unstable on the free vehicle (it grows
-            tenfold in about 0.25 s, see docs/uav/vehicle.md).
+            trains; their phase difference is then unstable on the free vehicle (a 1e-6 rad/s
+            roll kick grows to a phase difference of 0.04 rad in 3 s, see
+            docs/uav/vehicle.md).
         """
         if gravity not in GRAVITY:
             raise ParameterError(f"gravity = {gravity!r}: choose one of {', '.join(GRAVITY)}",
@@ -269,8 +282,8 @@ class Vehicle:
                         start: np.ndarray | None = None) -> np.ndarray:
         """The state of steady, symmetric flapping in still air, from rest.
 
-        The free vehicle's symmetric flapping is unstable to a left-right phase drift (the
-        two motors are independent and the body rolls between them; see docs/uav/vehicle.md),
+        From rest, any asymmetry of round-off would grow (with independent drive trains,
+        ``synchronized=False``, the left-right phase drifts apart; see docs/uav/vehicle.md),
         so the warm-up restores the mirror symmetry after every ``segment`` seconds: what
         remains is the symmetric orbit the paper's scenarios start from. Cached per vehicle.
         ``start`` (a state of the same vehicle structure, e.g. another parameter set's steady
@@ -323,10 +336,12 @@ class Vehicle:
                 tags += [(f"f{i}.gust", f"f{i}") for i in range(1, self.feathers_per_wing + 1)]
             for inp, tag in tags:
                 xs, ys = f"{w}.{tag}_xn", f"{w}.{tag}_yn"
+                # breakpoints in time for a station at its initial lateral place flying at
+                # the field's speed: approximate (the solver's step bound covers the rest)
                 y_nom = float(self.model.output(self.system.x0)[self.system.outputs.index(ys)])
                 out[f"{w}.{inp}"] = SignalInput(
-                    lambda sym, xs=xs, ys=ys: field.casadi(sym[xs], sym[ys], sym["t"]),
-                    reads=(xs, ys), breakpoints=field.time_breakpoints(0.0, y_nom),
+                    _FieldAt(field, xs, ys), reads=(xs, ys),
+                    breakpoints=field.time_breakpoints(0.0, y_nom),
                     max_step=field.max_step(), description=f"{field!r} at {w}.{tag}")
         return out
 

@@ -141,9 +141,9 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0,
     # are sampled there); the vehicle sets the body's position and attitude
     g.parameter("xn0", 0.0, unit="m", source="set by the vehicle: the body's world x")
     g.parameter("yn0", 0.0, unit="m", source="set by the vehicle: the body's world y")
-    for i in (1, 2):
-        for j in (1, 2, 3):
-            g.parameter(f"R{i}{j}", 1.0 if i == j else 0.0, unit="1",
+    for row in (1, 2):
+        for col in (1, 2, 3):
+            g.parameter(f"R{row}{col}", 1.0 if row == col else 0.0, unit="1",
                         source="set by the vehicle: the body-to-world rotation")
     for tag, span in [("ac", "x1")] + [(f"f{i}", f"s{i}") for i in range(1, feathers + 1)]:
         r_y, r_z = f"side*(y_r + {span}*cos(theta))", f"{span}*sin(theta)"
