@@ -261,3 +261,43 @@ def test_loads_is_exported():
     g = fb.loads(MODEL_FILE.format(resistance="R0"))
     assert isinstance(g, fb.BondGraph)
     assert "loads" in fb.__all__
+
+
+# -- found by the property tests (tests/engine/test_properties.py) --------------------------
+def test_energy_audit_quadratures_are_under_error_control():
+    # an effort source into an inertia: p = t, supplied = stored = t^2 / 2 exactly (CVODES
+    # without quadrature error control gave 0.0316 J at t = 0.2 s instead of 0.02 J)
+    g = fb.BondGraph("se_i")
+    g.add(fb.Zero("J"))
+    g.add(fb.I("L", 1.0))
+    g.add(fb.Se("E", 1.0))
+    g.connect("L", "J")
+    g.connect("E", "J")
+    audit = fb.energy_audit(fb.compile_model(fb.derive(g)), (0, 0.2), n_out=5, rtol=1e-9,
+                            atol=1e-11)
+    np.testing.assert_allclose(audit.supplied, audit.t**2 / 2, atol=1e-9)
+
+
+def test_energy_audit_of_a_model_without_states():
+    g = fb.BondGraph("se_r")
+    g.add(fb.Se("E", 2.0))
+    g.add(fb.R("R", 4.0))
+    g.connect("E", "R")
+    audit = fb.energy_audit(fb.compile_model(fb.derive(g)), (0, 1), n_out=3, rtol=1e-10,
+                            atol=1e-12)
+    np.testing.assert_allclose(audit.dissipated, audit.t * 2.0**2 / 4.0, rtol=1e-8)
+    np.testing.assert_allclose(audit.supplied, audit.dissipated, rtol=1e-8)
+
+
+def test_an_output_defined_by_itself_is_an_algebraic_loop_error():
+    g = rc()
+    g.output("y", "y + 1")
+    with pytest.raises(fb.AlgebraicLoopError, match="output y depends on itself"):
+        fb.derive(g)
+
+
+def test_a_huge_integer_in_a_model_file_is_a_model_file_error():
+    src = MODEL_FILE.format(resistance="R0").replace("R0 = 2.0", "R0 = " + "9" * 400)
+    with pytest.raises(fb.ModelFileError, match="not a finite number") as info:
+        fb.loads(src)
+    assert info.value.line == 5

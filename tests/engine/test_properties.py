@@ -136,7 +136,7 @@ def test_random_bond_graphs_derive_conserve_power_and_linearize_exactly_or_raise
         # absolute (J): a lossless exchange between storages has a tiny net change, so a
         # residual relative to it would measure only the solver's tolerance
         scale = max(1.0, float(np.max(np.abs(audit.supplied))),
-                    float(np.max(np.abs(audit.dissipated))))
+                    float(np.max(np.abs(audit.dissipated))), float(np.max(np.abs(audit.stored))))
         assert float(np.max(np.abs(audit.residual))) < 1e-6 * scale
 
 

@@ -27,12 +27,11 @@ GY/MGY  imposes effort on both ports or on neither
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 from .errors import ParameterError, UnknownElementError
-from .expr import Expr, parse
+from .expr import Expr, is_finite, parse
 
 # Kinds of element
 SOURCES = ("Se", "Sf", "MSe", "MSf")
@@ -82,7 +81,7 @@ class Element:
                 f"element name {self.name!r} must be a non-empty name without dots")
         for key, val in list(self.params.items()):
             if isinstance(val, (int, float)) and not isinstance(val, bool):
-                if not math.isfinite(float(val)):
+                if not is_finite(val):
                     raise ParameterError(
                         f"{self.name}.{key} = {val!r} is not finite",
                         parameter=f"{self.name}.{key}", elements=[self.name])

@@ -468,7 +468,15 @@ class _Derivation:
             if name in g.inputs:
                 return self.inputs[scope.full(name)]
             if name in g.outputs:
-                return self.evaluate(g.outputs[name], scope, scope.full(name))
+                key = "output " + scope.full(name)
+                if key in self.signal_visiting:
+                    raise AlgebraicLoopError(f"output {scope.full(name)} depends on itself",
+                                             elements=[scope.full(name)])
+                self.signal_visiting.add(key)
+                try:
+                    return self.evaluate(g.outputs[name], scope, scope.full(name))
+                finally:
+                    self.signal_visiting.discard(key)
         raise UnknownElementError(
             f"{where}: name {name!r} is not a parameter, signal, integrator or element "
             f"attribute of {scope.prefix[:-1] or 'the model'}", elements=[where])
@@ -827,6 +835,11 @@ class _Derivation:
                 vals.append(self.param_values.get(nm, 0.37))
         fn = ca.Function("a", [ca.vertcat(*syms)] if syms else [], [a])
         num = np.array(fn(ca.DM(vals)) if syms else fn()["o0"]).astype(float)
+        if num.size and not np.all(np.isfinite(num)):
+            raise AlgebraicLoopError(
+                f"the loop / dependent-storage equations ({', '.join(who)}) are not finite at "
+                "the nominal parameters: a zero modulus or parameter divides them",
+                **(culprits or {}))
         if num.size and np.linalg.matrix_rank(num) < num.shape[0]:
             raise AlgebraicLoopError(
                 f"the loop / dependent-storage equations are singular ({', '.join(who)}): "

@@ -79,6 +79,14 @@ class Expr:
 MAX_CHARS = 20_000_000
 
 
+def is_finite(value: Any) -> bool:
+    """Whether a number is finite as a float (an integer too large for a float is not)."""
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
+
+
 def _quote(text: str, limit: int = 160) -> str:
     """The text for a message: ``repr`` of it, shortened in the middle when long."""
     if len(text) <= limit:
@@ -114,8 +122,8 @@ def parse(text: str | float | int | Expr, *, where: str = "") -> Expr:
     if isinstance(text, bool):
         raise ExpressionError(f"{where}: a boolean is not an expression")
     if isinstance(text, (int, float)):
-        if not math.isfinite(float(text)):
-            raise ExpressionError(f"{where}: non-finite number {text!r}")
+        if not is_finite(text):
+            raise ExpressionError(f"{where}: non-finite number {str(text)[:40]}")
         text = repr(float(text))
     if not isinstance(text, str):
         raise ExpressionError(f"{where}: expected an expression string, got {text!r}")

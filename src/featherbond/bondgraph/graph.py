@@ -19,7 +19,6 @@ power flows that way.
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -37,7 +36,7 @@ from .errors import (
     UndeclaredInputWarning,
     UnknownElementError,
 )
-from .expr import Expr, parse
+from .expr import Expr, is_finite, parse
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 RESERVED = {"t"}
@@ -205,7 +204,7 @@ class BondGraph:
         """Declare a parameter with its default ``value`` (number or expression)."""
         _check_name(name, "parameter")
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            if not math.isfinite(float(value)):
+            if not is_finite(value):
                 raise ParameterError(f"{self.name}.{name} = {value!r} is not finite",
                                      parameter=name)
         self.parameters[name] = Parameter(name, value, unit, doc, positive, source)
@@ -229,7 +228,7 @@ class BondGraph:
         the operating point of linearizations.
         """
         _check_name(name, "input")
-        if not math.isfinite(float(default)):
+        if not is_finite(default):
             raise ParameterError(f"{self.name}: input {name} default {default!r} is not finite",
                                  parameter=name)
         self.inputs[name] = float(default)

@@ -46,7 +46,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import AlgebraicLoopError, ParameterError, UnknownElementError
-from .expr import casadi_backend, parse
+from .expr import casadi_backend, is_finite, parse
 
 __all__ = ["SignalInput", "InputPlan", "plan_inputs"]
 
@@ -428,7 +428,7 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
             raise ParameterError(f"input {name}: a boolean is not an input value",
                                  parameter=name)
         if isinstance(spec, (int, float, np.floating, np.integer)):
-            if not math.isfinite(float(spec)):
+            if not is_finite(spec):
                 raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)
             if as_params:
                 sym = ca.SX.sym(f"input_{name}")

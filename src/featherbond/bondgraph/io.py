@@ -58,7 +58,7 @@ from typing import Any
 
 from .elements import ALL_KINDS, FIELDS, MAIN_PARAM, TWO_PORTS, Element, make_element
 from .errors import BondGraphError, ExpressionError, ModelFileError
-from .expr import Expr, parse
+from .expr import Expr, is_finite, parse
 from .graph import BondGraph
 
 #: The ``format`` string written to, and accepted in, model files.
@@ -344,8 +344,8 @@ class _Loader:
     def number(self, value: Any, key: Key) -> float | int:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(key, f"expected a number, got {_describe(value)}")
-        if not math.isfinite(float(value)):
-            raise self.fail(key, f"{value!r} is not a finite number")
+        if not is_finite(value):
+            raise self.fail(key, f"{str(value)[:40]} is not a finite number")
         return value
 
     def boolean(self, value: Any, key: Key) -> bool:

@@ -275,9 +275,14 @@ class CvodesBDF(Solver):
 
     def _integrator(self, pb: Problem, grid: np.ndarray) -> ca.Function:
         dae = {"x": pb.x, "t": pb.t, "p": pb.p, "ode": pb.ode}
+        opts = dict(self.options, reltol=pb.rtol, abstol=pb.atol, max_num_steps=pb.max_steps)
         if pb.quad is not None:
             dae["quad"] = pb.quad
-        opts = dict(self.options, reltol=pb.rtol, abstol=pb.atol, max_num_steps=pb.max_steps)
+            # the quadratures (the energy audit's supplied and dissipated energy) under the
+            # solver's error control too: without it CVODES' steps, sized for the states
+            # alone, integrate them with an O(h^2) error per step (x' = 1, q' = x gave
+            # q(0.05) = 0.00256 instead of 0.00125)
+            opts["quad_err_con"] = True
         if math.isfinite(pb.max_step):
             opts["max_step_size"] = float(pb.max_step)
         return ca.integrator("sim", "cvodes", dae, float(pb.t_grid[0]), list(grid), opts)
