@@ -31,7 +31,6 @@ over.
 from __future__ import annotations
 
 import math
-import re
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
@@ -42,390 +41,20 @@ import casadi as ca
 import numpy as np
 
 from .compile import CompiledModel
-from .errors import ParameterError, SimulationError, UnknownElementError
+from .errors import ParameterError
 from .inputs import SignalInput, plan_inputs
-
-
-# ---------------------------------------------------------------------------------------
-@dataclass
-class SimulationResult:
-    """The outcome of :func:`simulate`.
-
-    Attributes
-    ----------
-    t : ndarray, shape (n_t,)
-    y : ndarray, shape (n_states, n_t)
-        The **states**, as in SciPy's ``solve_ivp`` (``y`` is SciPy's name for the
-        solution); ``x`` is the same array under the control-theory name. The model's
-        outputs (the ``y`` of ``y = g(x, u)`` in the docs) are :attr:`outputs`, never
-        ``y``.
-    outputs : ndarray, shape (n_outputs, n_t)
-        Evaluated from the states on first access (``None`` given: computed lazily).
-    u : ndarray, shape (n_inputs, n_t)
-        The inputs as applied.
-    status : int
-        0 finished, -1 solver failure, 1 diverged.
-    message : str
-    t_stop : float
-        Last time reached with valid data.
-    """
-
-    t: np.ndarray
-    y: np.ndarray
-    _outputs: np.ndarray | None
-    u: np.ndarray
-    state_names: list[str]
-    output_names: list[str]
-    input_names: list[str]
-    status: int
-    message: str
-    method: str
-    model: CompiledModel | None = field(default=None, repr=False)
-    wall_time: float = 0.0
-    stats: dict[str, Any] = field(default_factory=dict)
-    quadratures: dict[str, np.ndarray] = field(default_factory=dict)
-
-    @property
-    def success(self) -> bool:
-        return self.status == 0
-
-    @property
-    def outputs(self) -> np.ndarray:
-        """The outputs over time, shape (n_outputs, n_t)."""
-        if self._outputs is None:
-            m = self.model
-            if m is None or not self.output_names:
-                self._outputs = np.zeros((len(self.output_names), self.t.size))
-            else:
-                gfun = m.g.map(self.t.size)
-                self._outputs = gfun(self.y, self.u, self.t[None, :], m.param_values).full() \
-                    .reshape(len(self.output_names), self.t.size)
-        return self._outputs
-
-    @property
-    def x(self) -> np.ndarray:
-        return self.y
-
-    @property
-    def t_stop(self) -> float:
-        return float(self.t[-1]) if self.t.size else float("nan")
-
-    def raise_for_status(self) -> None:
-        """Raise :class:`SimulationError` if the run did not finish."""
-        if not self.success:
-            raise SimulationError(self.message)
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        """Any signal by name: a state, output, input, ``e:BOND``, ``f:BOND``, ``P:BOND``.
-
-        A state may also be named by its element or integrator (``theta`` for the state
-        ``x_theta``, ``m`` for ``p_m``), as expressions name it.
-        """
-        if name in self.output_names:
-            return self.outputs[self.output_names.index(name)]
-        if name in self.state_names:
-            return self.y[self.state_names.index(name)]
-        if name in self.input_names:
-            return self.u[self.input_names.index(name)]
-        if self.model is not None and name[:2] not in ("e:", "f:", "P:"):
-            try:
-                return self.y[self.model.state_index(name)]
-            except UnknownElementError:
-                pass
-        if name[:2] in ("e:", "f:", "P:") and self.model is not None:
-            e, f = self.bond_signals()
-            names = self.model.system.bond_names
-            if name[2:] in names:
-                i = names.index(name[2:])
-                return {"e": e[i], "f": f[i], "P": e[i] * f[i]}[name[0]]
-        def brief(xs: list[str]) -> str:
-            return ", ".join(xs[:8]) + (" ..." if len(xs) > 8 else "") if xs else "none"
-
-        raise UnknownElementError(
-            f"no signal {name!r} in this result; states: {brief(self.state_names)}; "
-            f"outputs: {brief(self.output_names)}; inputs: {brief(self.input_names)}",
-            elements=[name])
-
-    def bond_signals(self) -> tuple[np.ndarray, np.ndarray]:
-        """Efforts and flows of every bond over time, shape (n_bonds, n_t) each."""
-        if self.model is None:
-            raise SimulationError("this result does not keep its model")
-        if "_bonds" not in self.stats:
-            fn = self.model.bond_function().map(self.t.size)
-            e, f = fn(self.y, self.u, self.t[None, :], self.model.param_values)
-            self.stats["_bonds"] = (np.asarray(e), np.asarray(f))
-        return self.stats["_bonds"]
-
-    def bond_power(self) -> dict[str, np.ndarray]:
-        """Power ``e * f`` on every bond (positive along its half-arrow)."""
-        e, f = self.bond_signals()
-        assert self.model is not None
-        return {n: e[i] * f[i] for i, n in enumerate(self.model.system.bond_names)}
-
-    def to_pandas(self) -> Any:
-        """A DataFrame indexed by time with a column per state, output and input."""
-        import pandas as pd
-
-        data: dict[str, np.ndarray] = {}
-        for names, arr in ((self.state_names, self.y), (self.output_names, self.outputs),
-                           (self.input_names, self.u)):
-            for i, n in enumerate(names):
-                data.setdefault(n, arr[i])
-        df = pd.DataFrame(data, index=pd.Index(self.t, name="t"))
-        df.attrs.update(status=self.status, message=self.message, method=self.method)
-        return df
-
-    def to_xarray(self) -> Any:
-        """An ``xarray.Dataset`` with one variable per signal and the status as attributes."""
-        import xarray as xr
-
-        return xr.Dataset.from_dataframe(self.to_pandas()).assign_attrs(
-            status=self.status, message=self.message, method=self.method)
-
-    def to_csv(self, path: str) -> None:
-        """Write every signal as CSV (the first line comments status and message)."""
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(f"# status={self.status} method={self.method} message={self.message}\n")
-            self.to_pandas().to_csv(fh)
-
-
-# ---------------------------------------------------------------------------------------
-class Solver:
-    """Base class of featherbond's solvers.
-
-    Rules a new solver follows:
-
-    1. Register it with :func:`register_solver` under a short lower-case name.
-    2. ``run(problem)`` integrates ``problem`` (a :class:`Problem`) over its output grid
-       and returns ``(t, x, status, message, stats)`` with ``x`` of shape
-       ``(n_states, len(t))``: the data it computed, also on failure.
-    3. It never raises on numerical failure: ``status`` is -1 and ``message`` says when
-       and why; ``t`` then stops at the last good output time.
-    4. It honours ``rtol``, ``atol`` (scalar) and ``max_steps`` of the problem.
-    """
-
-    name = "abstract"
-    stiff = False
-
-    def run(self, problem: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
-        raise NotImplementedError
-
-
-SOLVERS: dict[str, type[Solver]] = {}
-
-
-def register_solver(cls: type[Solver]) -> type[Solver]:
-    """Class decorator: make a solver available by its ``name``."""
-    SOLVERS[cls.name] = cls
-    return cls
-
-
-@dataclass
-class Problem:
-    """What a solver integrates: ``x' = ode(x, t, p)`` in CasADi form, on a grid."""
-
-    x: Any
-    t: Any
-    p: Any
-    ode: Any
-    p_value: np.ndarray
-    x0: np.ndarray
-    t_grid: np.ndarray  # output times, t_grid[0] = t0
-    rtol: float
-    atol: float
-    max_steps: int
-    quad: Any = None
-    max_step: float = math.inf  # bound on the solver's step (the inputs' shortest feature)
-    #: integrators already built for these equations, by (t0, grid): reused, not rebuilt
-    cache: dict[Any, Any] | None = None
-
-
-_TFAIL = re.compile(r"[Aa]t t\s*=\s*([-+0-9.eE]+)")
-
-
-def _evaluate(F: Any, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
-    """Call an integrator on ``pb`` writing straight into NumPy arrays (CasADi's function
-    buffer): converting a large ``DM`` result costs as much as a short integration."""
-    n = int(pb.x0.size)
-    x0 = np.ascontiguousarray(pb.x0, dtype=float)
-    p = np.ascontiguousarray(pb.p_value, dtype=float)
-    xf = np.zeros((n, k), order="F")
-    nq = int(pb.quad.numel()) if pb.quad is not None else 0
-    qf = np.zeros((nq, k), order="F") if pb.quad is not None else None
-    buf, run = F.buffer()
-    buf.set_arg(F.index_in("x0"), x0.data)
-    if p.size:
-        buf.set_arg(F.index_in("p"), p.data)
-    buf.set_res(F.index_out("xf"), xf.reshape(-1, order="F").data)
-    if qf is not None and nq:
-        buf.set_res(F.index_out("qf"), qf.reshape(-1, order="F").data)
-    run()
-    return xf, qf
-
-
-@register_solver
-class CvodesBDF(Solver):
-    """CVODES BDF (stiff) through CasADi, exact sparse AD Jacobian, sparse LU."""
-
-    name = "bdf"
-    stiff = True
-    options: dict[str, Any] = {"linear_multistep_method": "bdf",
-                               "nonlinear_solver_iteration": "newton",
-                               "linear_solver": "csparse"}
-
-    def _integrator(self, pb: Problem, grid: np.ndarray) -> ca.Function:
-        dae = {"x": pb.x, "t": pb.t, "p": pb.p, "ode": pb.ode}
-        opts = dict(self.options, reltol=pb.rtol, abstol=pb.atol, max_num_steps=pb.max_steps)
-        if pb.quad is not None:
-            dae["quad"] = pb.quad
-            # the quadratures (the energy audit's supplied and dissipated energy) under the
-            # solver's error control too: without it CVODES' steps, sized for the states
-            # alone, integrate them with an O(h^2) error per step (x' = 1, q' = x gave
-            # q(0.05) = 0.00256 instead of 0.00125)
-            opts["quad_err_con"] = True
-        if math.isfinite(pb.max_step):
-            opts["max_step_size"] = float(pb.max_step)
-        return ca.integrator("sim", "cvodes", dae, float(pb.t_grid[0]), list(grid), opts)
-
-    def _call(self, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
-        grid = pb.t_grid[1:k + 1]
-        F: Any
-        if pb.cache is None:
-            F = self._integrator(pb, grid)
-        else:
-            key = (float(pb.t_grid[0]), grid.tobytes())
-            F = pb.cache.get(key)
-            if F is None:
-                F = pb.cache[key] = self._integrator(pb, grid)
-        return _evaluate(F, pb, k)
-
-    def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
-        n = len(pb.t_grid) - 1
-        x0 = pb.x0.reshape(-1, 1)
-        stats: dict[str, Any] = {}
-        if n == 0:
-            return pb.t_grid, x0, 0, "nothing to integrate", stats
-        try:
-            x, q = self._call(pb, n)
-            full = np.hstack([x0, x])
-            if q is not None:
-                stats["quad"] = np.hstack([np.zeros((q.shape[0], 1)), q])
-            return pb.t_grid, full, 0, "finished", stats
-        except RuntimeError as exc:
-            text = str(exc)
-            reason = text.strip().splitlines()[-1] if text.strip() else "unknown failure"
-            m = _TFAIL.search(text)
-            t_fail = float(m.group(1)) if m else None
-        # keep what can be computed: the last output time reached before the failure, found
-        # by bisection on the grid (CVODES prints the failure time but does not raise it)
-        lo, hi = 0, n  # output index lo is reached, hi is not
-        if t_fail is not None:
-            hi = min(max(int(np.searchsorted(pb.t_grid, t_fail, side="left")), 1), n)
-        probe = hi - 1
-        while probe > lo:
-            try:
-                x, q = self._call(pb, probe)
-                lo = probe
-            except RuntimeError:
-                hi = probe
-            probe = (lo + hi) // 2
-        good = lo
-        where = f"at t = {t_fail:.6g}" if t_fail is not None else \
-            f"after t = {pb.t_grid[good]:.6g} (before t = {pb.t_grid[good + 1]:.6g})"
-        msg = f"{self.name}: solver failed {where}: {reason}"
-        if good == 0:
-            if pb.quad is not None:
-                stats["quad"] = np.zeros((pb.quad.numel(), 1))
-            return pb.t_grid[:1], x0, -1, msg, stats
-        if pb.quad is not None and q is not None:
-            stats["quad"] = np.hstack([np.zeros((q.shape[0], 1)), q])
-        return pb.t_grid[:good + 1], np.hstack([x0, x]), -1, msg, stats
-
-
-@register_solver
-class CvodesAdams(CvodesBDF):
-    """CVODES Adams-Moulton with functional iteration (non-stiff)."""
-
-    name = "adams"
-    stiff = False
-    options = {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
-
-
-class _ScipySolver(Solver):
-    scipy_method = "RK45"
-
-    def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
-        from scipy.integrate import LSODA, RK45, Radau
-
-        f = ca.Function("f", [pb.t, pb.x, pb.p], [pb.ode])
-        jac = ca.Function("j", [pb.t, pb.x, pb.p], [ca.jacobian(pb.ode, pb.x)])
-        p = pb.p_value
-
-        def fun(t: float, x: np.ndarray) -> np.ndarray:
-            return np.asarray(f(t, x, p)).ravel()
-
-        kw: dict[str, Any] = {}
-        if math.isfinite(pb.max_step):
-            kw["max_step"] = float(pb.max_step)
-        if self.stiff:
-            kw["jac"] = lambda t, x: np.asarray(jac(t, x, p))
-        # step by hand (as solve_ivp does) to honour max_steps, counted per output interval
-        # like CVODES' mxstep
-        grid = pb.t_grid
-        cls = {"RK45": RK45, "Radau": Radau, "LSODA": LSODA}[self.scipy_method]
-        ode = cls(fun, grid[0], np.asarray(pb.x0, dtype=float), grid[-1], rtol=pb.rtol,
-                  atol=pb.atol, **kw)
-        ts: list[float] = [float(grid[0])]
-        xs: list[np.ndarray] = [np.asarray(pb.x0, dtype=float)]
-        k, steps, status, why = 1, 0, 0, ""
-        while k < grid.size:
-            if steps >= pb.max_steps:
-                status, why = -1, f"{pb.max_steps} steps taken before reaching t = {grid[k]:.6g}"
-                break
-            why = ode.step() or ""
-            steps += 1
-            if ode.status == "failed":
-                status = -1
-                break
-            if grid[k] <= ode.t:
-                j = int(np.searchsorted(grid, ode.t, side="right"))
-                vals = ode.dense_output()(grid[k:j])
-                ts.extend(float(v) for v in grid[k:j])
-                xs.extend(np.asarray(vals).reshape(len(pb.x0), j - k).T)
-                k, steps = j, 0
-        t_out = np.asarray(ts)
-        x_out = np.stack(xs, axis=1) if xs[0].size else np.zeros((0, t_out.size))
-        msg = f"{self.name}: The solver successfully reached the end of the integration interval."
-        if status != 0:
-            msg = f"{self.name}: solver failed after t = {t_out[-1]:.6g}: {why}"
-        return t_out, x_out, status, msg, {"nfev": ode.nfev}
-
-
-@register_solver
-class ScipyRK45(_ScipySolver):
-    """SciPy RK45 (Dormand-Prince), non-stiff."""
-
-    name = "rk45"
-    scipy_method = "RK45"
-
-
-@register_solver
-class ScipyRadau(_ScipySolver):
-    """SciPy Radau IIA with exact Jacobian, stiff."""
-
-    name = "radau"
-    stiff = True
-    scipy_method = "Radau"
-
-
-@register_solver
-class ScipyLSODA(_ScipySolver):
-    """SciPy LSODA with exact Jacobian."""
-
-    name = "lsoda"
-    stiff = True
-    scipy_method = "LSODA"
-
+from .results import SimulationResult
+from .solvers import (
+    SOLVERS,
+    CvodesAdams,
+    CvodesBDF,
+    Problem,
+    ScipyLSODA,
+    ScipyRadau,
+    ScipyRK45,
+    Solver,
+    register_solver,
+)
 
 # ---------------------------------------------------------------------------------------
 InputSpec = float | str | SignalInput | Callable[[np.ndarray], Any]
@@ -610,25 +239,13 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     if params:
         model = model.with_params(params)
     s = model.system
-    t0, t1 = float(t_span[0]), float(t_span[1])
-    if not t1 > t0:
-        raise ParameterError(f"t_span must increase, got {t_span!r}", parameter="t_span")
-    grid = np.linspace(t0, t1, n_out) if t_eval is None else np.asarray(t_eval, dtype=float)
-    prepended = bool(grid[0] > t0)  # the solvers need t0; it is not returned
-    if prepended:
-        grid = np.concatenate([[t0], grid])
-    if np.any(np.diff(grid) <= 0):
-        raise ParameterError("t_eval must be strictly increasing", parameter="t_eval")
+    grid, prepended = _output_grid(t_span, t_eval, n_out)
     if max_step is not None and not (math.isfinite(float(max_step)) and float(max_step) > 0):
         raise ParameterError(f"max_step must be a positive time, got {max_step!r}",
                              parameter="max_step")
-    xv = s.x0.copy()
-    if isinstance(x0, Mapping):
-        for k, v in x0.items():
-            xv[model.state_index(k)] = float(v)
-    elif x0 is not None:
-        xv = np.asarray(x0, dtype=float).reshape(s.n_states)
-    plan = plan_inputs(model, inputs, t0, float(grid[-1]), input_dt, as_params=True)
+    xv = _initial_state(model, x0)
+    plan = plan_inputs(model, inputs, float(grid[0]), float(grid[-1]), input_dt,
+                       as_params=True)
     step = min(plan.max_step, float(max_step) if max_step is not None else math.inf)
     atol_in = np.asarray(atol, dtype=float)
     # the prepared equations and their integrators are kept on the model's equations and
@@ -636,62 +253,16 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     key = None if plan.key is None or _quad is not None else (
         method, float(rtol), atol_in.tobytes(), atol_in.shape, int(max_steps), step,
         plan.key, plan.breakpoints.tobytes())
-    cache = _run_cache(s)
-    prep = cache.get(key) if key is not None else None
-    if prep is None:
-        prep = _prepare(s, plan, atol_in, _quad)
-        if key is not None:
-            cache[key] = prep
-            while len(cache) > _CACHE_SIZE:
-                cache.popitem(last=False)
-    elif key is not None:
-        cache.move_to_end(key)
-    scale = prep.scale
-    xinit = xv / scale if scale is not None else xv
+    prep = _prepared(s, key, plan, atol_in, _quad)
+    xinit = xv / prep.scale if prep.scale is not None else xv
     p_run = np.concatenate([model.param_values, plan.num_values])
     pb = Problem(prep.x, s.t, prep.p, prep.ode, p_run, xinit, grid, rtol, prep.atol,
                  max_steps, prep.quad, step, prep.integrators if key is not None else None)
-    solver = SOLVERS[method]()
-    stats: dict[str, Any]
-    if s.n_states == 0 and pb.quad is None:  # a purely algebraic model: nothing to integrate
-        stats = {}
-        t, x, status, message = grid, np.zeros((0, grid.size)), 0, "no states"
-    elif s.n_states == 0:
-        # only quadratures (an energy audit of an algebraic model): integrate them as states
-        qs = ca.SX.sym("quad", pb.quad.numel())
-        qpb = Problem(qs, s.t, pb.p, pb.quad, p_run, np.zeros(pb.quad.numel()), grid, rtol,
-                      prep.atol, max_steps, None, step, None)
-        segs = _segments(grid, plan.breakpoints)
-        t, q, status, message, stats = _integrate(
-            solver, qpb, segs, lambda seg: np.array([seg[0], seg[-1]])[:prep.n_seg])
-        keep = np.isin(t, grid)
-        t, x = t[keep], np.zeros((0, int(keep.sum())))
-        stats["quad"] = q[:, keep]
-        message = "no states; quadratures integrated" if status == 0 else message
-    else:
-        segs = _segments(grid, plan.breakpoints)
-        n_seg = prep.n_seg
-        t, x, status, message, stats = _integrate(
-            solver, pb, segs, lambda seg: np.array([seg[0], seg[-1]])[:n_seg])
-        # keep the output times only (the breakpoints were integration stops)
-        keep = np.isin(t, grid)
-        t, x = t[keep], x[:, keep]
-        if "quad" in stats:
-            stats["quad"] = stats["quad"][:, keep]
+    t, x, status, message, stats = _run(SOLVERS[method](), s, pb, prep, plan)
     stats["max_step"] = step
-    if scale is not None:
-        x = x * scale[:, None]
-    # divergence: the first time a state leaves the finite, bounded range
-    bad = ~np.isfinite(x) | (np.abs(x) > max_abs)
-    if bad.any():
-        k = int(np.argmax(bad.any(axis=0)))
-        which = s.states[int(np.argmax(bad[:, k]))] if s.n_states else "?"
-        status = 1
-        message = (f"diverged: state {which} left |x| <= {max_abs:g} at t = {t[k]:.6g}; "
-                   f"data kept up to t = {t[max(k - 1, 0)]:.6g}")
-        t, x = t[:max(k, 1)], x[:, :max(k, 1)]
-        if "quad" in stats:
-            stats["quad"] = stats["quad"][:, :max(k, 1)]
+    if prep.scale is not None:
+        x = x * prep.scale[:, None]
+    t, x, status, message = _cut_divergence(s, t, x, status, message, max_abs, stats)
     if prepended and t.size > 1:
         t, x = t[1:], x[:, 1:]
         if "quad" in stats:
@@ -710,6 +281,90 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     if "quad" in stats:
         res.quadratures["quad"] = stats.pop("quad")
     return res
+
+
+def _output_grid(t_span: Sequence[float], t_eval: Any, n_out: int) -> tuple[np.ndarray, bool]:
+    """The solver's grid (starting at t0) and whether t0 was prepended (not returned)."""
+    t0, t1 = float(t_span[0]), float(t_span[1])
+    if not t1 > t0:
+        raise ParameterError(f"t_span must increase, got {t_span!r}", parameter="t_span")
+    grid = np.linspace(t0, t1, n_out) if t_eval is None else np.asarray(t_eval, dtype=float)
+    prepended = bool(grid[0] > t0)  # the solvers need t0; it is not returned
+    if prepended:
+        grid = np.concatenate([[t0], grid])
+    if np.any(np.diff(grid) <= 0):
+        raise ParameterError("t_eval must be strictly increasing", parameter="t_eval")
+    return grid, prepended
+
+
+def _initial_state(model: CompiledModel, x0: Any) -> np.ndarray:
+    s = model.system
+    xv = s.x0.copy()
+    if isinstance(x0, Mapping):
+        for k, v in x0.items():
+            xv[model.state_index(k)] = float(v)
+    elif x0 is not None:
+        xv = np.asarray(x0, dtype=float).reshape(s.n_states)
+    return xv
+
+
+def _prepared(s: Any, key: Any, plan: Any, atol_in: np.ndarray, quad: Any) -> _Prepared:
+    """The prepared run for ``key`` from the model's cache, or a new one (kept)."""
+    cache = _run_cache(s)
+    prep = cache.get(key) if key is not None else None
+    if prep is None:
+        prep = _prepare(s, plan, atol_in, quad)
+        if key is not None:
+            cache[key] = prep
+            while len(cache) > _CACHE_SIZE:
+                cache.popitem(last=False)
+    elif key is not None:
+        cache.move_to_end(key)
+    return prep
+
+
+def _run(solver: Solver, s: Any, pb: Problem, prep: _Prepared, plan: Any
+         ) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
+    """Integrate the segments and keep the output times (breakpoints were only stops)."""
+    grid = pb.t_grid
+    segs = _segments(grid, plan.breakpoints)
+
+    def ends(seg: np.ndarray) -> np.ndarray:
+        return np.array([seg[0], seg[-1]])[:prep.n_seg]
+
+    if s.n_states == 0 and pb.quad is None:  # a purely algebraic model: nothing to integrate
+        return grid, np.zeros((0, grid.size)), 0, "no states", {}
+    if s.n_states == 0:
+        # only quadratures (an energy audit of an algebraic model): integrate them as states
+        nq = pb.quad.numel()
+        qpb = Problem(ca.SX.sym("quad", nq), s.t, pb.p, pb.quad, pb.p_value, np.zeros(nq),
+                      grid, pb.rtol, pb.atol, pb.max_steps, None, pb.max_step, None)
+        t, q, status, message, stats = _integrate(solver, qpb, segs, ends)
+        keep = np.isin(t, grid)
+        stats["quad"] = q[:, keep]
+        message = "no states; quadratures integrated" if status == 0 else message
+        return t[keep], np.zeros((0, int(keep.sum()))), status, message, stats
+    t, x, status, message, stats = _integrate(solver, pb, segs, ends)
+    keep = np.isin(t, grid)
+    if "quad" in stats:
+        stats["quad"] = stats["quad"][:, keep]
+    return t[keep], x[:, keep], status, message, stats
+
+
+def _cut_divergence(s: Any, t: np.ndarray, x: np.ndarray, status: int, message: str,
+                    max_abs: float, stats: dict[str, Any]
+                    ) -> tuple[np.ndarray, np.ndarray, int, str]:
+    """End the data where a state first leaves the finite range ``|x| <= max_abs``."""
+    bad = ~np.isfinite(x) | (np.abs(x) > max_abs)
+    if not bad.any():
+        return t, x, status, message
+    k = int(np.argmax(bad.any(axis=0)))
+    which = s.states[int(np.argmax(bad[:, k]))] if s.n_states else "?"
+    message = (f"diverged: state {which} left |x| <= {max_abs:g} at t = {t[k]:.6g}; "
+               f"data kept up to t = {t[max(k - 1, 0)]:.6g}")
+    if "quad" in stats:
+        stats["quad"] = stats["quad"][:, :max(k, 1)]
+    return t[:max(k, 1)], x[:, :max(k, 1)], 1, message
 
 # ---------------------------------------------------------------------------------------
 @dataclass
@@ -758,3 +413,8 @@ def energy_audit(model: CompiledModel, t_span: Sequence[float], **kw: Any) -> En
     stored = e.ravel() + q[2]
     # cumulative from the first returned time (t_eval may start after t0)
     return EnergyAudit(res.t, q[0] - q[0, 0], q[1] - q[1, 0], stored, res.status, res.message)
+
+
+__all__ = ["SOLVERS", "CvodesAdams", "CvodesBDF", "EnergyAudit", "InputSpec", "Problem",
+           "ScipyLSODA", "ScipyRK45", "ScipyRadau", "SimulationResult", "Solver",
+           "energy_audit", "input_expressions", "register_solver", "simulate"]
