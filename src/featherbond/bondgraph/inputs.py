@@ -401,129 +401,156 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
     elif not (math.isfinite(float(input_dt)) and float(input_dt) > 0):
         raise ParameterError(f"input_dt must be a positive time, got {input_dt!r}",
                              parameter="input_dt")
-    p_val = model.param_values
-    items: list[Any] = []
-    bps: list[float] = []
-    step = math.inf
-    why: dict[str, str] = {}
-    shared: dict[int, tuple[Any, list[float], float, str]] = {}
-    num_syms: list[Any] = []
-    num_vals: list[float] = []
-    key: list[Any] | None = []
-
-    def note(*part: Any) -> None:
-        if key is not None:
-            key.append(part)
-
-    def add_string(text: str, name: str) -> tuple[Any, list[float]]:
-        ex = parse(text, where=f"input {name}")
-        table = _symbols(model, sorted(ex.names), f"input {name}")
-        val = ex.evaluate(lambda n: table[n], casadi_backend())
-        roots = _compare_roots(ex.text, table, p_val, s.p, s.x, s.t, t0, t1)
-        return ca.SX(val) if isinstance(val, (int, float)) else val, roots
-
+    planner = _Planner(model, t0, t1, float(input_dt), dt_given, as_params)
     for name in s.inputs:
-        spec = given.get(name, s.input_nominal.get(name, 0.0))
+        planner.add(name, given.get(name, s.input_nominal.get(name, 0.0)))
+    return planner.plan()
+
+
+class _Planner:
+    """Turns the input specs of one run, one by one, into expressions, breakpoints, a step
+    bound and a structure key (see :func:`plan_inputs`)."""
+
+    def __init__(self, model: Any, t0: float, t1: float, input_dt: float, dt_given: bool,
+                 as_params: bool):
+        self.model, self.s = model, model.system
+        self.t0, self.t1, self.input_dt, self.dt_given = t0, t1, input_dt, dt_given
+        self.as_params = as_params
+        self.items: list[Any] = []
+        self.bps: list[float] = []
+        self.step = math.inf
+        self.why: dict[str, str] = {}
+        self.shared: dict[int, tuple[Any, list[float], float, str]] = {}
+        self.num_syms: list[Any] = []
+        self.num_vals: list[float] = []
+        self.key: list[Any] | None = []
+
+    def note(self, *part: Any) -> None:
+        if self.key is not None:
+            self.key.append(part)
+
+    def add(self, name: str, spec: Any) -> None:
         if isinstance(spec, bool):
             raise ParameterError(f"input {name}: a boolean is not an input value",
                                  parameter=name)
         if isinstance(spec, (int, float, np.floating, np.integer)):
-            if not is_finite(spec):
-                raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)
-            if as_params:
-                sym = ca.SX.sym(f"input_{name}")
-                num_syms.append(sym)
-                num_vals.append(float(spec))
-                items.append(sym)
-                note("num")
-            else:
-                items.append(ca.SX(float(spec)))
-                note("const", float(spec))
-            continue
-        if isinstance(spec, str):
-            val, roots = add_string(spec, name)
-            items.append(val)
-            note("str", spec)
-            bps += roots
-            gaps = np.diff(np.unique(roots))
-            if gaps.size and gaps.min() > 0:
-                step = min(step, float(gaps.min()))
-            if roots:
-                why[name] = f"{len(roots)} comparison(s) with t"
-            continue
-        if isinstance(spec, SignalInput):
-            table = _symbols(model, spec.reads, f"input {name}")
-            try:
-                val = spec.build(dict(table))
-            except (KeyError, TypeError, RuntimeError, NotImplementedError) as exc:
-                raise ParameterError(f"input {name}: SignalInput.build failed "
-                                     f"({type(exc).__name__}: {exc}); it gets a mapping of "
-                                     f"'t' and {', '.join(spec.reads) or 'no names'} to "
-                                     f"CasADi SX and must return a scalar SX",
-                                     parameter=name) from None
-            if isinstance(val, (int, float)):
-                val = ca.SX(float(val))
-            if not isinstance(val, ca.SX) or val.numel() != 1:
-                raise ParameterError(f"input {name}: SignalInput.build must return a scalar "
-                                     f"casadi.SX, got {type(val).__name__}", parameter=name)
-            extra = set(ca.symvar(val)) - set(ca.symvar(ca.vertcat(s.x, s.t, s.p)))
-            if extra:
-                raise ParameterError(f"input {name}: SignalInput.build used symbols that are "
-                                     f"not the model's ({', '.join(map(str, extra))}); build "
-                                     f"from the mapping it is given", parameter=name)
-            items.append(val)
-            if key is not None:
-                key = None if ca.n_nodes(val) > 20000 else key + [("sig", str(val))]
-            bps += list(spec.breakpoints)
-            if spec.max_step is not None:
-                step = min(step, spec.max_step)
-            why[name] = spec.description or "SignalInput"
-            continue
-        if callable(spec):
-            stated_bps, stated_step = _stated(spec, f"input {name}")
-            expr_text = spec.expression() if hasattr(spec, "expression") else None
-            if isinstance(expr_text, str):
-                # an exact expression of t offered by the signal itself (e.g. a 1-cos gust)
-                val, roots = add_string(expr_text, name)
-                items.append(val)
-                note("str", expr_text)
-                bps += roots + stated_bps
-                step = min(step, stated_step)
-                why[name] = f"exact expression of {type(spec).__name__}"
-                continue
-            if _feedback_callable(spec):
-                raise ParameterError(
-                    f"input {name}: a callable of (t, x, y) is not supported (its Jacobian "
-                    f"would be finite differences through a callback); give "
-                    f"SignalInput(build, reads=(...)) instead, which enters the Jacobian "
-                    f"exactly, or a callable u(t) of time only", parameter=name)
-            if id(spec) in shared:
-                val, jumps, dt, digest = shared[id(spec)]
-            else:
-                # a signal that states its shortest feature (a sampled record's spacing)
-                # is sampled at it, unless input_dt asks for finer
-                dt = stated_step if math.isfinite(stated_step) and not dt_given else \
-                    min(float(input_dt), stated_step)
-                interp, jumps, digest = _sampled(spec, name, t0, t1, dt, stated_bps)
-                val = interp(s.t)
-                shared[id(spec)] = (val, jumps, dt, digest)
-            items.append(val)
-            note("sampled", digest)
-            bps += jumps + stated_bps
-            step = min(step, dt)
-            why[name] = f"sampled every {dt:.3g} s, {len(jumps)} jump(s) located"
-            continue
-        raise ParameterError(f"input {name}: cannot use {type(spec).__name__} as an input; "
-                             f"give a number, an expression string, a SignalInput or a "
-                             f"callable u(t)", parameter=name)
-    expr = ca.vertcat(*items) if items else ca.SX(0, 1)
-    tol = 1e-12 * max(1.0, abs(t0), abs(t1))
-    inside = sorted(b for b in bps if t0 + tol < b < t1 - tol)
-    merged: list[float] = []
-    for b in inside:
-        if not merged or b - merged[-1] > tol:
-            merged.append(b)
-    reads = bool(s.x.numel()) and bool(ca.depends_on(expr, s.x)) if items else False
-    syms = ca.vertcat(*num_syms) if num_syms else ca.SX(0, 1)
-    return InputPlan(expr, np.asarray(merged, dtype=float), step, reads, why, syms,
-                     np.asarray(num_vals, dtype=float), None if key is None else tuple(key))
+            self.number(name, spec)
+        elif isinstance(spec, str):
+            self.string(name, spec)
+        elif isinstance(spec, SignalInput):
+            self.signal(name, spec)
+        elif callable(spec):
+            self.function(name, spec)
+        else:
+            raise ParameterError(f"input {name}: cannot use {type(spec).__name__} as an "
+                                 f"input; give a number, an expression string, a SignalInput "
+                                 f"or a callable u(t)", parameter=name)
+
+    def number(self, name: str, spec: Any) -> None:
+        if not is_finite(spec):
+            raise ParameterError(f"input {name} = {spec!r} is not finite", parameter=name)
+        if self.as_params:
+            sym = ca.SX.sym(f"input_{name}")
+            self.num_syms.append(sym)
+            self.num_vals.append(float(spec))
+            self.items.append(sym)
+            self.note("num")
+        else:
+            self.items.append(ca.SX(float(spec)))
+            self.note("const", float(spec))
+
+    def expression(self, text: str, name: str) -> tuple[Any, list[float]]:
+        """An expression string: its value and the times its comparisons with t switch."""
+        s = self.s
+        ex = parse(text, where=f"input {name}")
+        table = _symbols(self.model, sorted(ex.names), f"input {name}")
+        val = ex.evaluate(lambda n: table[n], casadi_backend())
+        roots = _compare_roots(ex.text, table, self.model.param_values, s.p, s.x, s.t,
+                               self.t0, self.t1)
+        self.items.append(ca.SX(val) if isinstance(val, (int, float)) else val)
+        self.note("str", text)
+        return val, roots
+
+    def string(self, name: str, spec: str) -> None:
+        _, roots = self.expression(spec, name)
+        self.bps += roots
+        gaps = np.diff(np.unique(roots))
+        if gaps.size and gaps.min() > 0:
+            self.step = min(self.step, float(gaps.min()))
+        if roots:
+            self.why[name] = f"{len(roots)} comparison(s) with t"
+
+    def signal(self, name: str, spec: SignalInput) -> None:
+        s = self.s
+        table = _symbols(self.model, spec.reads, f"input {name}")
+        try:
+            val = spec.build(dict(table))
+        except (KeyError, TypeError, RuntimeError, NotImplementedError) as exc:
+            raise ParameterError(f"input {name}: SignalInput.build failed "
+                                 f"({type(exc).__name__}: {exc}); it gets a mapping of "
+                                 f"'t' and {', '.join(spec.reads) or 'no names'} to "
+                                 f"CasADi SX and must return a scalar SX",
+                                 parameter=name) from None
+        if isinstance(val, (int, float)):
+            val = ca.SX(float(val))
+        if not isinstance(val, ca.SX) or val.numel() != 1:
+            raise ParameterError(f"input {name}: SignalInput.build must return a scalar "
+                                 f"casadi.SX, got {type(val).__name__}", parameter=name)
+        extra = set(ca.symvar(val)) - set(ca.symvar(ca.vertcat(s.x, s.t, s.p)))
+        if extra:
+            raise ParameterError(f"input {name}: SignalInput.build used symbols that are "
+                                 f"not the model's ({', '.join(map(str, extra))}); build "
+                                 f"from the mapping it is given", parameter=name)
+        self.items.append(val)
+        if self.key is not None:
+            self.key = None if ca.n_nodes(val) > 20000 else self.key + [("sig", str(val))]
+        self.bps += list(spec.breakpoints)
+        if spec.max_step is not None:
+            self.step = min(self.step, spec.max_step)
+        self.why[name] = spec.description or "SignalInput"
+
+    def function(self, name: str, spec: Callable[..., Any]) -> None:
+        stated_bps, stated_step = _stated(spec, f"input {name}")
+        expr_text = spec.expression() if hasattr(spec, "expression") else None
+        if isinstance(expr_text, str):
+            # an exact expression of t offered by the signal itself (e.g. a 1-cos gust)
+            _, roots = self.expression(expr_text, name)
+            self.bps += roots + stated_bps
+            self.step = min(self.step, stated_step)
+            self.why[name] = f"exact expression of {type(spec).__name__}"
+            return
+        if _feedback_callable(spec):
+            raise ParameterError(
+                f"input {name}: a callable of (t, x, y) is not supported (its Jacobian "
+                f"would be finite differences through a callback); give "
+                f"SignalInput(build, reads=(...)) instead, which enters the Jacobian "
+                f"exactly, or a callable u(t) of time only", parameter=name)
+        if id(spec) in self.shared:
+            val, jumps, dt, digest = self.shared[id(spec)]
+        else:
+            # a signal that states its shortest feature (a sampled record's spacing) is
+            # sampled at it, unless input_dt asks for finer
+            dt = stated_step if math.isfinite(stated_step) and not self.dt_given else \
+                min(self.input_dt, stated_step)
+            interp, jumps, digest = _sampled(spec, name, self.t0, self.t1, dt, stated_bps)
+            val = interp(self.s.t)
+            self.shared[id(spec)] = (val, jumps, dt, digest)
+        self.items.append(val)
+        self.note("sampled", digest)
+        self.bps += jumps + stated_bps
+        self.step = min(self.step, dt)
+        self.why[name] = f"sampled every {dt:.3g} s, {len(jumps)} jump(s) located"
+
+    def plan(self) -> InputPlan:
+        s, t0, t1 = self.s, self.t0, self.t1
+        expr = ca.vertcat(*self.items) if self.items else ca.SX(0, 1)
+        tol = 1e-12 * max(1.0, abs(t0), abs(t1))
+        merged: list[float] = []
+        for b in sorted(b for b in self.bps if t0 + tol < b < t1 - tol):
+            if not merged or b - merged[-1] > tol:
+                merged.append(b)
+        reads = bool(s.x.numel()) and bool(ca.depends_on(expr, s.x)) if self.items else False
+        syms = ca.vertcat(*self.num_syms) if self.num_syms else ca.SX(0, 1)
+        return InputPlan(expr, np.asarray(merged, dtype=float), self.step, reads, self.why,
+                         syms, np.asarray(self.num_vals, dtype=float),
+                         None if self.key is None else tuple(self.key))
