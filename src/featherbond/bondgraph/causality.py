@@ -20,10 +20,13 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .elements import TWO_PORTS
 from .errors import CausalityConflictError
-from .graph import FlatModel
+
+if TYPE_CHECKING:  # only for annotations: graph.py imports this module
+    from .graph import FlatModel
 
 TAIL, HEAD = 0, 1
 
@@ -69,162 +72,194 @@ def assign_causality(flat: FlatModel) -> Causality:
     Returns
     -------
     Causality
-    """
-    nb = len(flat.bonds)
-    cause: list[int | None] = [None] * nb
-    origin = [""] * nb
-    # per bond, the element whose own causal need started the propagation that set it
-    root = [""] * nb
-    current = [""]  # the element whose need is being propagated now
-    elems = flat.elements
 
-    def other(bond: int, path: str) -> str:
-        b = flat.bonds[bond]
+    Raises
+    ------
+    CausalityConflictError
+        Naming the elements and bonds in conflict (and the element whose causality was
+        being propagated when the conflict was met).
+    """
+    scap = _Scap(flat)
+    scap.sources_and_sensors()
+    derivative = scap.storage()
+    arbitrary = scap.resistors()
+    arbitrary += scap.leftovers()
+    return Causality([int(c) for c in scap.cause if c is not None], derivative, arbitrary,
+                     scap.origin)
+
+
+class _Scap:
+    """The state of one SCAP run: the causality of each bond, who decided it, and the
+    propagation through the constraint elements."""
+
+    FIXED = {"Se": True, "MSe": True, "Df": True, "Sf": False, "MSf": False, "De": False}
+
+    def __init__(self, flat: FlatModel):
+        self.flat = flat
+        nb = len(flat.bonds)
+        self.cause: list[int | None] = [None] * nb
+        self.origin = [""] * nb
+        # per bond, the element whose own causal need started the propagation that set it
+        self.root = [""] * nb
+        self.current = ""  # the element whose need is being propagated now
+
+    # -- primitives ---------------------------------------------------------------------
+    def other(self, bond: int, path: str) -> str:
+        b = self.flat.bonds[bond]
         return b.head[0] if b.tail[0] == path else b.tail[0]
 
-    def set_imposes(path: str, bond: int, imposes: bool, by: str, queue: deque[str]) -> None:
+    def imp(self, path: str, bond: int) -> bool | None:
+        """Whether ``path`` imposes the effort on ``bond`` (``None``: not decided yet)."""
+        c = self.cause[bond]
+        if c is None:
+            return None
+        return c == _end_of(self.flat, path, bond)
+
+    def set_imposes(self, path: str, bond: int, imposes: bool, by: str,
+                    queue: deque[str]) -> None:
+        flat = self.flat
         end = _end_of(flat, path, bond)
         want = end if imposes else 1 - end
-        cur = cause[bond]
+        cur = self.cause[bond]
         if cur is None:
-            cause[bond] = want
-            origin[bond] = by
-            root[bond] = current[0] or by
+            self.cause[bond] = want
+            self.origin[bond] = by
+            self.root[bond] = self.current or by
             queue.append(flat.bonds[bond].tail[0])
             queue.append(flat.bonds[bond].head[0])
             return
         if cur != want:
             bname = flat.bonds[bond].name
-            first = root[bond]
+            first = self.root[bond]
             because = f" (propagating the causality of {first})" \
-                if first and first not in (origin[bond], by) else ""
+                if first and first not in (self.origin[bond], by) else ""
             raise CausalityConflictError(
                 f"causality conflict on bond {bname}: {by} requires that {path} "
-                f"{'imposes' if imposes else 'receives'} its effort, but {origin[bond]} "
-                f"already decided the opposite{because}",
-                elements=sorted({path, by, origin[bond], other(bond, path), first} - {""}),
+                f"{'imposes' if imposes else 'receives'} its effort, but "
+                f"{self.origin[bond]} already decided the opposite{because}",
+                elements=sorted({path, by, self.origin[bond], self.other(bond, path),
+                                 first} - {""}),
                 bonds=[bname])
 
-    def imp(path: str, bond: int) -> bool | None:
-        c = cause[bond]
-        if c is None:
-            return None
-        return c == _end_of(flat, path, bond)
+    def start(self, path: str, bond: int, imposes: bool, by: str | None = None) -> None:
+        """Decide one bond for ``path``'s own need and propagate it."""
+        self.current = path if by is None else ""
+        q: deque[str] = deque()
+        self.set_imposes(path, bond, imposes, path if by is None else by, q)
+        self.propagate(q)
 
-    def propagate(queue: deque[str]) -> None:
+    # -- propagation --------------------------------------------------------------------
+    def propagate(self, queue: deque[str]) -> None:
         while queue:
             path = queue.popleft()
-            fe = elems[path]
-            kind = fe.kind
-            ports = fe.ports
-            if kind in ("0", "1"):
-                # a 0-junction receives effort on exactly one bond (imposes it on the
-                # others); a 1-junction imposes effort on exactly one bond (the one whose
-                # flow it receives). "special" is that bond's state, imp() == special.
-                special = kind == "1"
-                states = [imp(path, b) for b in ports]
-                chosen = [b for b, s in zip(ports, states, strict=True) if s is special]
-                free = [b for b, s in zip(ports, states, strict=True) if s is None]
-                what = "receives an effort" if kind == "0" else "receives its flow"
-                if len(chosen) > 1:
-                    names = [flat.bonds[b].name for b in chosen]
-                    by = "efforts" if kind == "0" else "flows"
-                    raise CausalityConflictError(
-                        f"{kind}-junction {path} {what} from more than one bond "
-                        f"({', '.join(names)}): {by} imposed by "
-                        f"{', '.join(sorted({other(b, path) for b in chosen}))}",
-                        elements=[path] + [other(b, path) for b in chosen], bonds=names)
-                if len(chosen) == 1:
-                    for b in free:
-                        set_imposes(path, b, not special, path, queue)
-                elif len(free) == 1:
-                    set_imposes(path, free[0], special, path, queue)
-                elif len(free) == 0 and ports:
-                    hint = ("every bond takes its effort from it (e.g. only flow sources and "
-                            "inertias around it)" if kind == "0" else
-                            "every bond imposes an effort on it (e.g. only effort sources and "
-                            "compliances around it)")
-                    none = "receives no effort" if kind == "0" else "receives no flow"
-                    raise CausalityConflictError(
-                        f"{kind}-junction {path} {none}: {hint}",
-                        elements=[path] + [other(b, path) for b in ports],
-                        bonds=[flat.bonds[b].name for b in ports])
-            elif kind in TWO_PORTS:
-                a, b = ports
-                sa, sb = imp(path, a), imp(path, b)
-                same = kind in ("GY", "MGY")
-                if sa is not None and sb is None:
-                    set_imposes(path, b, sa if same else not sa, path, queue)
-                elif sb is not None and sa is None:
-                    set_imposes(path, a, sb if same else not sb, path, queue)
-                elif sa is not None and sb is not None and ((sa == sb) != same):
-                    raise CausalityConflictError(
-                        f"{kind} {path}: its two bonds got incompatible causalities "
-                        f"({flat.bonds[a].name}, {flat.bonds[b].name})",
-                        elements=[path], bonds=[flat.bonds[a].name, flat.bonds[b].name])
+            fe = self.flat.elements[path]
+            if fe.kind in ("0", "1"):
+                self.junction(path, fe.kind, fe.ports, queue)
+            elif fe.kind in TWO_PORTS:
+                self.two_port(path, fe.kind, fe.ports, queue)
 
-    fixed = {"Se": True, "MSe": True, "Df": True, "Sf": False, "MSf": False, "De": False}
-    # 1. sources and sensors
-    for path, fe in elems.items():
-        if fe.kind in fixed:
-            q: deque[str] = deque()
-            current[0] = path
-            set_imposes(path, fe.ports[0], fixed[fe.kind], path, q)
-            propagate(q)
-    # 2. storage, preferred integral causality
-    derivative: list[str] = []
-    for path, fe in elems.items():
-        if fe.kind in ("I", "C"):
-            want = fe.kind == "C"  # C imposes effort, I imposes flow
-            s = imp(path, fe.ports[0])
-            if s is None:
-                q = deque()
-                current[0] = path
-                set_imposes(path, fe.ports[0], want, path, q)
-                propagate(q)
-    for path, fe in elems.items():  # multiport storage fields: integral on every port
-        if fe.kind in ("IF", "CF"):
-            want = fe.kind == "CF"
-            for b in fe.ports:
-                if imp(path, b) is None:
-                    q = deque()
-                    current[0] = path
-                    set_imposes(path, b, want, path, q)
-                    propagate(q)
-    for path, fe in elems.items():
-        if fe.kind in ("I", "C"):
-            if imp(path, fe.ports[0]) != (fe.kind == "C"):
-                derivative.append(path)
-        elif fe.kind in ("IF", "CF"):
-            if any(imp(path, b) != (fe.kind == "CF") for b in fe.ports):
-                derivative.append(path)
-    # 3. resistors (an R field in resistance causality on every port)
-    arbitrary: list[str] = []
-    for path, fe in elems.items():
-        if fe.kind == "RF" and any(imp(path, b) is None for b in fe.ports):
-            for b in fe.ports:
-                if imp(path, b) is None:
-                    q = deque()
-                    current[0] = path
-                    set_imposes(path, b, True, path, q)
-                    propagate(q)
-            arbitrary.append(path)
-    for path, fe in elems.items():
-        if fe.kind == "R" and imp(path, fe.ports[0]) is None:
-            el = fe.element
-            resist = not (el.law is None and el.law_f is not None)
-            q = deque()
-            current[0] = path
-            set_imposes(path, fe.ports[0], resist, path, q)
-            propagate(q)
-            arbitrary.append(path)
-    # 4. whatever is left
-    for i, c in enumerate(cause):
-        if c is None:
-            fb = flat.bonds[i]
-            q = deque()
-            current[0] = ""
-            set_imposes(fb.tail[0], i, True, f"arbitrary choice on bond {fb.name}", q)
-            propagate(q)
-            arbitrary.append(fb.name)
-    return Causality([int(c) for c in cause if c is not None], derivative, arbitrary, origin)
+    def junction(self, path: str, kind: str, ports: list[int], queue: deque[str]) -> None:
+        # a 0-junction receives effort on exactly one bond (imposes it on the others); a
+        # 1-junction imposes effort on exactly one bond (the one whose flow it receives).
+        # "special" is that bond's state, imp() == special.
+        flat = self.flat
+        special = kind == "1"
+        states = [self.imp(path, b) for b in ports]
+        chosen = [b for b, s in zip(ports, states, strict=True) if s is special]
+        free = [b for b, s in zip(ports, states, strict=True) if s is None]
+        what = "receives an effort" if kind == "0" else "receives its flow"
+        if len(chosen) > 1:
+            names = [flat.bonds[b].name for b in chosen]
+            by = "efforts" if kind == "0" else "flows"
+            raise CausalityConflictError(
+                f"{kind}-junction {path} {what} from more than one bond "
+                f"({', '.join(names)}): {by} imposed by "
+                f"{', '.join(sorted({self.other(b, path) for b in chosen}))}",
+                elements=[path] + [self.other(b, path) for b in chosen], bonds=names)
+        if len(chosen) == 1:
+            for b in free:
+                self.set_imposes(path, b, not special, path, queue)
+        elif len(free) == 1:
+            self.set_imposes(path, free[0], special, path, queue)
+        elif len(free) == 0 and ports:
+            hint = ("every bond takes its effort from it (e.g. only flow sources and "
+                    "inertias around it)" if kind == "0" else
+                    "every bond imposes an effort on it (e.g. only effort sources and "
+                    "compliances around it)")
+            none = "receives no effort" if kind == "0" else "receives no flow"
+            raise CausalityConflictError(
+                f"{kind}-junction {path} {none}: {hint}",
+                elements=[path] + [self.other(b, path) for b in ports],
+                bonds=[flat.bonds[b].name for b in ports])
+
+    def two_port(self, path: str, kind: str, ports: list[int], queue: deque[str]) -> None:
+        a, b = ports
+        sa, sb = self.imp(path, a), self.imp(path, b)
+        same = kind in ("GY", "MGY")
+        if sa is not None and sb is None:
+            self.set_imposes(path, b, sa if same else not sa, path, queue)
+        elif sb is not None and sa is None:
+            self.set_imposes(path, a, sb if same else not sb, path, queue)
+        elif sa is not None and sb is not None and ((sa == sb) != same):
+            names = [self.flat.bonds[a].name, self.flat.bonds[b].name]
+            raise CausalityConflictError(
+                f"{kind} {path}: its two bonds got incompatible causalities "
+                f"({', '.join(names)})", elements=[path], bonds=names)
+
+    # -- the stages of SCAP -------------------------------------------------------------
+    def sources_and_sensors(self) -> None:
+        """1. Fixed-causality ports, each followed by propagation."""
+        for path, fe in self.flat.elements.items():
+            if fe.kind in self.FIXED:
+                self.start(path, fe.ports[0], self.FIXED[fe.kind])
+
+    def storage(self) -> list[str]:
+        """2. Storage in its preferred integral causality; returns those left in
+        derivative causality (dependent storage)."""
+        elems = self.flat.elements
+        for path, fe in elems.items():
+            if fe.kind in ("I", "C") and self.imp(path, fe.ports[0]) is None:
+                self.start(path, fe.ports[0], fe.kind == "C")  # C imposes effort
+        for path, fe in elems.items():  # multiport storage fields: integral on every port
+            if fe.kind in ("IF", "CF"):
+                for b in fe.ports:
+                    if self.imp(path, b) is None:
+                        self.start(path, b, fe.kind == "CF")
+        derivative: list[str] = []
+        for path, fe in elems.items():
+            if fe.kind in ("I", "C"):
+                if self.imp(path, fe.ports[0]) != (fe.kind == "C"):
+                    derivative.append(path)
+            elif fe.kind in ("IF", "CF"):
+                if any(self.imp(path, b) != (fe.kind == "CF") for b in fe.ports):
+                    derivative.append(path)
+        return derivative
+
+    def resistors(self) -> list[str]:
+        """3. Resistors not yet assigned, in resistance causality (R fields on every port):
+        each such choice may close an algebraic loop; returns them."""
+        arbitrary: list[str] = []
+        elems = self.flat.elements
+        for path, fe in elems.items():
+            if fe.kind == "RF" and any(self.imp(path, b) is None for b in fe.ports):
+                for b in fe.ports:
+                    if self.imp(path, b) is None:
+                        self.start(path, b, True)
+                arbitrary.append(path)
+        for path, fe in elems.items():
+            if fe.kind == "R" and self.imp(path, fe.ports[0]) is None:
+                el = fe.element
+                resist = not (el.law is None and el.law_f is not None)
+                self.start(path, fe.ports[0], resist)
+                arbitrary.append(path)
+        return arbitrary
+
+    def leftovers(self) -> list[str]:
+        """4. Any bond still free (loops of junctions and two-ports), chosen arbitrarily."""
+        arbitrary: list[str] = []
+        for i, c in enumerate(self.cause):
+            if c is None:
+                fb = self.flat.bonds[i]
+                self.start(fb.tail[0], i, True, by=f"arbitrary choice on bond {fb.name}")
+                arbitrary.append(fb.name)
+        return arbitrary
