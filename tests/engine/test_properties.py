@@ -216,3 +216,41 @@ def test_literal_arithmetic_either_folds_to_a_finite_number_or_is_an_expression_
     assert not e.names  # only literals: parse folded it
     v = float(e.evaluate(lambda _n: 0.0, casadi_backend()))
     assert math.isfinite(v)
+
+
+# -- the fallback parser reads the same language as Python's ---------------------------------
+LEAVES = st.sampled_from(["x", "y", "a.b", "2", "0.5", "3e-1", "7"])
+
+
+def _grow(children: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
+    binary = st.tuples(children, st.sampled_from(["+", "-", "*", "/", "**"]), children,
+                       st.booleans()).map(
+        lambda p: f"({p[0]}) {p[1]} {p[2]}" if p[3] else f"{p[0]} {p[1]} {p[2]}")
+    return st.one_of(
+        binary,
+        children.map(lambda c: f"-{c}"),
+        children.map(lambda c: f"sin({c})"),
+        st.tuples(children, children).map(lambda p: f"atan2({p[0]}, {p[1]})"),
+        st.tuples(children, st.sampled_from(["<", "<=", ">", ">="]), children, children,
+                  children).map(lambda p: f"if_else({p[0]} {p[1]} {p[2]}, {p[3]}, {p[4]})"),
+    )
+
+
+@given(st.recursive(LEAVES, _grow, max_leaves=12))
+def test_the_iterative_parser_and_pythons_agree(text: str) -> None:
+    import casadi as ca
+
+    from featherbond.bondgraph.expr import Expr, _check, _parse_long, casadi_backend, parse
+
+    try:
+        ref = parse(text)
+    except fb.ExpressionError:
+        return  # refused (e.g. literal division by zero): nothing to compare
+    tree = _parse_long(text, "w")
+    names: set[str] = set()
+    _check(tree, text, "w", names)
+    assert frozenset(names) == ref.names
+    env = {"x": ca.DM(0.7), "y": ca.DM(1.3), "a.b": ca.DM(0.4)}
+    want = float(ref.evaluate(env.__getitem__, casadi_backend()))
+    got = float(Expr(text, tree, frozenset(names)).evaluate(env.__getitem__, casadi_backend()))
+    assert got == want or (math.isnan(got) and math.isnan(want))

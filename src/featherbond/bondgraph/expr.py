@@ -309,12 +309,64 @@ _UNARY_PREC = 4
 
 def _parse_long(text: str, where: str) -> ast.expr:
     """Shunting-yard parse of the safe grammar into :mod:`ast` nodes, without recursion."""
-    bad = f"{where}: cannot parse {_quote(text)}: "
-    out: list[ast.expr] = []
-    ops: list[tuple[str, Any]] = []  # ("bin", sym) ("un", sym) ("(", None) ("call", [name, n])
+    return _LongParser(text, where).parse()
 
-    def reduce_top() -> None:
-        kind, val = ops.pop()
+
+def _dotted_node(name: str) -> ast.expr:
+    node: ast.expr = ast.Name(id=name.split(".")[0])
+    for part in name.split(".")[1:]:
+        node = ast.Attribute(value=node, attr=part)
+    return node
+
+
+class _LongParser:
+    """Operands go to ``out``; operators, parentheses and open calls wait on ``ops``:
+    ``("bin", sym)``, ``("un", sym)``, ``("(", None)``, ``("call", [name, 0, base])``."""
+
+    def __init__(self, text: str, where: str):
+        self.text = text
+        self.bad = f"{where}: cannot parse {_quote(text)}: "
+        self.out: list[ast.expr] = []
+        self.ops: list[tuple[str, Any]] = []
+        self.expect_operand = True
+
+    def fail(self, what: str) -> ExpressionError:
+        return ExpressionError(self.bad + what)
+
+    def parse(self) -> ast.expr:
+        text, pos = self.text, 0
+        while pos < len(text):
+            m = _TOKEN.match(text, pos)
+            if m is None or m.end() == pos:
+                rest = text[pos:].strip()
+                if not rest:
+                    break
+                raise self.fail(f"unexpected {rest[:20]!r}")
+            pos = m.end()
+            if m.group("num") is not None:
+                self.number(m.group("num"))
+            elif m.group("name") is not None:
+                nxt = _TOKEN.match(text, pos)
+                is_call = nxt is not None and nxt.group("op") == "("
+                self.name(re.sub(r"\s+", "", m.group("name")), is_call)
+                if is_call:
+                    assert nxt is not None
+                    pos = nxt.end()
+            else:
+                self.operator(m.group("op"))
+        if self.expect_operand:
+            raise self.fail("unexpected end")
+        while self.ops:
+            if self.ops[-1][0] in ("(", "call"):
+                raise self.fail("unbalanced '('")
+            self.reduce_top()
+        if len(self.out) != 1:  # pragma: no cover - the grammar leaves one tree
+            raise self.fail("malformed")
+        return self.out[0]
+
+    def reduce_top(self) -> None:
+        kind, val = self.ops.pop()
+        out = self.out
         try:
             if kind == "un":
                 out.append(ast.UnaryOp(op=ast.USub() if val == "-" else ast.UAdd(),
@@ -326,97 +378,75 @@ def _parse_long(text: str, where: str) -> ast.expr:
                 right, left = out.pop(), out.pop()
                 out.append(ast.BinOp(left=left, op=_BIN[val][1](), right=right))
         except IndexError:
-            raise ExpressionError(bad + f"operator {val!r} lacks an operand") from None
+            raise self.fail(f"operator {val!r} lacks an operand") from None
 
+    @staticmethod
     def prec(entry: tuple[str, Any]) -> int:
         kind, val = entry
         if kind == "un":
             return _UNARY_PREC
         return 1 if val in _CMP else _BIN[val][0]
 
-    pos, n, expect_operand = 0, len(text), True
-    while pos < n:
-        m = _TOKEN.match(text, pos)
-        if m is None or m.end() == pos:
-            rest = text[pos:].strip()
-            if not rest:
-                break
-            raise ExpressionError(bad + f"unexpected {rest[:20]!r}")
-        pos = m.end()
-        if m.group("num") is not None:
-            if not expect_operand:
-                raise ExpressionError(bad + f"unexpected number {m.group('num')!r}")
-            lit = m.group("num")
-            out.append(ast.Constant(value=int(lit) if lit.isdigit() else float(lit)))
-            expect_operand = False
-        elif m.group("name") is not None:
-            if not expect_operand:
-                raise ExpressionError(bad + f"unexpected name {m.group('name')!r}")
-            name = re.sub(r"\s+", "", m.group("name"))
-            nxt = _TOKEN.match(text, pos)
-            if nxt is not None and nxt.group("op") == "(":
-                pos = nxt.end()
-                ops.append(("call", [name, 0, out.__len__()]))
-                ops.append(("(", None))
-                expect_operand = True
-                continue
-            node: ast.expr = ast.Name(id=name.split(".")[0])
-            for part in name.split(".")[1:]:
-                node = ast.Attribute(value=node, attr=part)
-            out.append(node)
-            expect_operand = False
+    def number(self, lit: str) -> None:
+        if not self.expect_operand:
+            raise self.fail(f"unexpected number {lit!r}")
+        self.out.append(ast.Constant(value=int(lit) if lit.isdigit() else float(lit)))
+        self.expect_operand = False
+
+    def name(self, name: str, is_call: bool) -> None:
+        if not self.expect_operand:
+            raise self.fail(f"unexpected name {name!r}")
+        if is_call:
+            self.ops.append(("call", [name, 0, len(self.out)]))
+            self.ops.append(("(", None))
+            return
+        self.out.append(_dotted_node(name))
+        self.expect_operand = False
+
+    def operator(self, op: str) -> None:
+        ops = self.ops
+        if op == "(":
+            if not self.expect_operand:
+                raise self.fail("unexpected '('")
+            ops.append(("(", None))
+        elif op in (")", ","):
+            self.close(op)
+        elif self.expect_operand:
+            if op not in ("+", "-"):
+                raise self.fail(f"unexpected {op!r}")
+            ops.append(("un", op))
         else:
-            op = m.group("op")
-            if op == "(":
-                if not expect_operand:
-                    raise ExpressionError(bad + "unexpected '('")
-                ops.append(("(", None))
-            elif op in (")", ","):
-                if expect_operand and not (op == ")" and ops and ops[-1][0] == "("
-                                           and len(ops) > 1 and ops[-2][0] == "call"
-                                           and len(out) == ops[-2][1][2]):
-                    raise ExpressionError(bad + f"unexpected {op!r}")
-                while ops and ops[-1][0] != "(":
-                    reduce_top()
-                if not ops:
-                    raise ExpressionError(bad + f"unbalanced {op!r}")
-                if op == ",":
-                    if len(ops) < 2 or ops[-2][0] != "call":
-                        raise ExpressionError(bad + "',' outside a function call")
-                    expect_operand = True
-                    continue
-                ops.pop()  # the "("
-                if ops and ops[-1][0] == "call":
-                    fname, _, base = ops.pop()[1]
-                    args = out[base:]
-                    del out[base:]
-                    func: ast.expr = ast.Name(id=fname.split(".")[0])
-                    for part in fname.split(".")[1:]:
-                        func = ast.Attribute(value=func, attr=part)
-                    out.append(ast.Call(func=func, args=args, keywords=[]))
-                expect_operand = False
-            elif expect_operand:
-                if op not in ("+", "-"):
-                    raise ExpressionError(bad + f"unexpected {op!r}")
-                ops.append(("un", op))
-            else:
-                entry = ("bin", op)
-                p = prec(entry)
-                right_assoc = op == "**"
-                while ops and ops[-1][0] in ("bin", "un") and (
-                        prec(ops[-1]) > p or (prec(ops[-1]) == p and not right_assoc)):
-                    reduce_top()
-                ops.append(entry)
-                expect_operand = True
-    if expect_operand:
-        raise ExpressionError(bad + "unexpected end")
-    while ops:
-        if ops[-1][0] in ("(", "call"):
-            raise ExpressionError(bad + "unbalanced '('")
-        reduce_top()
-    if len(out) != 1:  # pragma: no cover - the grammar above leaves one tree
-        raise ExpressionError(bad + "malformed")
-    return out[0]
+            entry = ("bin", op)
+            p, right_assoc = self.prec(entry), op == "**"
+            while ops and ops[-1][0] in ("bin", "un") and (
+                    self.prec(ops[-1]) > p or (self.prec(ops[-1]) == p and not right_assoc)):
+                self.reduce_top()
+            ops.append(entry)
+            self.expect_operand = True
+
+    def close(self, op: str) -> None:
+        """``)`` ends a group or a call; ``,`` ends one argument of a call."""
+        ops, out = self.ops, self.out
+        empty_call = (op == ")" and len(ops) > 1 and ops[-1][0] == "(" and ops[-2][0] == "call"
+                      and len(out) == ops[-2][1][2])
+        if self.expect_operand and not empty_call:
+            raise self.fail(f"unexpected {op!r}")
+        while ops and ops[-1][0] != "(":
+            self.reduce_top()
+        if not ops:
+            raise self.fail(f"unbalanced {op!r}")
+        if op == ",":
+            if len(ops) < 2 or ops[-2][0] != "call":
+                raise self.fail("',' outside a function call")
+            self.expect_operand = True
+            return
+        ops.pop()  # the "("
+        if ops and ops[-1][0] == "call":
+            fname, _, base = ops.pop()[1]
+            args = out[base:]
+            del out[base:]
+            out.append(ast.Call(func=_dotted_node(fname), args=args, keywords=[]))
+        self.expect_operand = False
 
 
 class Backend:
