@@ -1,0 +1,149 @@
+"""Stage: assembly. Dependent storage and algebraic loops solved together (linear in
+their unknowns), then the state equations, outputs, bond variables and energies."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import numpy as np
+
+from ..errors import (
+    AlgebraicLoopError,
+    DerivativeCausalityError,
+)
+from .state import _State
+from .symbolic import _CasadiSym
+
+
+class _Assembly(_State):
+    """Solving the loop and dependent-storage unknowns and assembling x', y."""
+
+    def run(self) -> None:
+        self._derived_params = []
+        old = sys.getrecursionlimit()
+        sys.setrecursionlimit(max(old, 20000))
+        try:
+            self._run()
+        finally:
+            sys.setrecursionlimit(old)
+
+    def _run(self) -> None:
+        S = self.S
+        flat = self.flat
+        xdot: dict[str, Any] = {}
+        for fe in flat.elements.values():
+            if fe.path in self.states and fe.kind in ("I", "C"):
+                b = fe.ports[0]
+                if fe.kind == "I":
+                    xdot[fe.path] = self.get(("e", b))
+                else:
+                    xdot[fe.path] = self.sigma(fe.path, b) * self.get(("f", b))
+        for fe in flat.elements.values():
+            if fe.kind in ("IF", "CF") and f"{fe.path}.1" in self.states:
+                for k, b in enumerate(fe.ports, 1):
+                    if fe.kind == "IF":
+                        xdot[f"{fe.path}.{k}"] = self.get(("e", b))
+                    else:
+                        xdot[f"{fe.path}.{k}"] = self.sigma(fe.path, b) * self.get(("f", b))
+        for sc, iname in self.integrators:
+            full = sc.full(iname)
+            xdot[full] = self.evaluate(sc.graph.integrators[iname][0], sc, f"integrator {full}")
+        outputs: list[tuple[str, Any]] = []
+        for sc in sorted(self.flat.scopes.values(), key=lambda s: s.prefix.count(".")):
+            for oname, text in sc.graph.outputs.items():
+                outputs.append((sc.full(oname), self.evaluate(text, sc, f"output "
+                                                               f"{sc.full(oname)}")))
+        bond_e = [self.get(("e", i)) for i in range(len(flat.bonds))]
+        bond_f = [self.get(("f", i)) for i in range(len(flat.bonds))]
+        for fe in flat.elements.values():  # make sure every parameter is registered
+            for pn in fe.element.params:
+                self.element_param(fe, pn)
+        order = [s.element for s in self.state_info]
+        f_list = [xdot[e] for e in order]
+        x = S.vec([self.states[e] for e in order])
+        f_vec = S.vec(f_list)
+        # -- loops and dependent storage --------------------------------------------
+        unknowns: list[Any] = []
+        res: list[Any] = []
+        who: list[str] = []
+        for z, val, w in self.residuals:
+            unknowns.append(z)
+            res.append(z - val)
+            who.append(w)
+        u_vec = S.vec(list(self.inputs.values()))
+        for path, z in self.dependent.items():
+            fe = self.flat.elements[path]
+            b = fe.ports[0]
+            if fe.kind == "I":
+                co = self.sigma(path, b) * self.get(("f", b))
+                main = self.element_param(fe, "inertance")
+            else:
+                co = self.get(("e", b))
+                main = self.element_param(fe, "capacitance")
+            co_v = S.vec([co])
+            if S.depends_on(co_v, u_vec):
+                raise DerivativeCausalityError(
+                    f"{fe.kind} {path} is in derivative causality and its "
+                    f"{'flow' if fe.kind == 'I' else 'effort'} depends on an input: reducing "
+                    f"it would need the input's time derivative", elements=[path])
+            dco = S.mtimes(S.jacobian(co_v, x), f_vec) + S.jacobian(co_v, S.vec([self.t]))
+            unknowns.append(z)
+            res.append(z - main * S.entries(dco)[0])
+            who.append(f"dependent storage {path}")
+        self.loops = [who] if who else []
+        culprits = {"elements": list(dict.fromkeys([e for e, _ in self.tear_sites]
+                                                   + list(self.dependent))),
+                    "bonds": [bn for _, bn in self.tear_sites]}
+        if unknowns:
+            zv = S.vec(unknowns)
+            rv = S.vec(res)
+            a = S.jacobian(rv, zv)
+            if S.depends_on(a, zv):
+                raise AlgebraicLoopError(
+                    "the loop / dependent-storage equations are not linear in their unknowns "
+                    f"({', '.join(who)}; elements {', '.join(culprits['elements'])}): the "
+                    "engine cannot reduce them", **culprits)
+            zero = S.vec([0.0] * len(unknowns))
+            b0 = S.substitute(rv, zv, zero)
+            self._check_regular(a, who, culprits)
+            sol = S.solve(a, -b0)
+            f_vec = S.substitute(f_vec, zv, sol)
+            outs = S.substitute(S.vec([v for _, v in outputs]), zv, sol)
+            be = S.substitute(S.vec(bond_e), zv, sol)
+            bf = S.substitute(S.vec(bond_f), zv, sol)
+            self.solution: tuple[Any, Any] | None = (zv, sol)
+        else:
+            outs = S.vec([v for _, v in outputs])
+            be, bf = S.vec(bond_e), S.vec(bond_f)
+            self.solution = None
+        self.x_vec, self.f_vec, self.y_vec = x, f_vec, outs
+        self.output_names = [n for n, _ in outputs]
+        self.bond_e, self.bond_f = be, bf
+        self.u_vec = u_vec
+
+    def _check_regular(self, a: Any, who: list[str],
+                       culprits: dict[str, list[str]] | None = None) -> None:
+        """Reject a singular loop matrix, evaluated at nominal parameters and x = 0.5."""
+        if not isinstance(self.S, _CasadiSym):
+            return
+        ca = self.S.ca
+        syms = ca.symvar(a)
+        if not syms:
+            vals: list[float] = []
+        else:
+            vals = []
+            for s in syms:
+                nm = s.name()
+                vals.append(self.param_values.get(nm, 0.37))
+        fn = ca.Function("a", [ca.vertcat(*syms)] if syms else [], [a])
+        num = np.array(fn(ca.DM(vals)) if syms else fn()["o0"]).astype(float)
+        if num.size and not np.all(np.isfinite(num)):
+            raise AlgebraicLoopError(
+                f"the loop / dependent-storage equations ({', '.join(who)}) are not finite at "
+                "the nominal parameters: a zero modulus or parameter divides them",
+                **(culprits or {}))
+        if num.size and np.linalg.matrix_rank(num) < num.shape[0]:
+            raise AlgebraicLoopError(
+                f"the loop / dependent-storage equations are singular ({', '.join(who)}): "
+                "the storage elements involved are not independent", **(culprits or {}))
