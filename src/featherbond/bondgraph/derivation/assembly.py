@@ -30,16 +30,47 @@ class _Assembly(_State):
 
     def _run(self) -> None:
         S = self.S
-        flat = self.flat
+        xdot = self._state_derivatives()
+        outputs: list[tuple[str, Any]] = []
+        for sc in sorted(self.flat.scopes.values(), key=lambda s: s.prefix.count(".")):
+            for oname, text in sc.graph.outputs.items():
+                outputs.append((sc.full(oname), self.evaluate(text, sc, f"output "
+                                                               f"{sc.full(oname)}")))
+        bond_e = [self.get(("e", i)) for i in range(len(self.flat.bonds))]
+        bond_f = [self.get(("f", i)) for i in range(len(self.flat.bonds))]
+        for fe in self.flat.elements.values():  # make sure every parameter is registered
+            for pn in fe.element.params:
+                self.element_param(fe, pn)
+        order = [s.element for s in self.state_info]
+        x = S.vec([self.states[e] for e in order])
+        f_vec = S.vec([xdot[e] for e in order])
+        u_vec = S.vec(list(self.inputs.values()))
+        unknowns, res, who = self._loop_equations(x, f_vec, u_vec)
+        self.loops = [who] if who else []
+        outs = S.vec([v for _, v in outputs])
+        be, bf = S.vec(bond_e), S.vec(bond_f)
+        self.solution: tuple[Any, Any] | None = None
+        if unknowns:
+            zv, sol = self._solve_loops(unknowns, res, who)
+            f_vec, outs = S.substitute(f_vec, zv, sol), S.substitute(outs, zv, sol)
+            be, bf = S.substitute(be, zv, sol), S.substitute(bf, zv, sol)
+            self.solution = (zv, sol)
+        self.x_vec, self.f_vec, self.y_vec = x, f_vec, outs
+        self.output_names = [n for n, _ in outputs]
+        self.bond_e, self.bond_f = be, bf
+        self.u_vec = u_vec
+
+    def _state_derivatives(self) -> dict[str, Any]:
+        """x' of every state: storage (single and multiport) and integrators."""
         xdot: dict[str, Any] = {}
-        for fe in flat.elements.values():
+        for fe in self.flat.elements.values():
             if fe.path in self.states and fe.kind in ("I", "C"):
                 b = fe.ports[0]
                 if fe.kind == "I":
                     xdot[fe.path] = self.get(("e", b))
                 else:
                     xdot[fe.path] = self.sigma(fe.path, b) * self.get(("f", b))
-        for fe in flat.elements.values():
+        for fe in self.flat.elements.values():
             if fe.kind in ("IF", "CF") and f"{fe.path}.1" in self.states:
                 for k, b in enumerate(fe.ports, 1):
                     if fe.kind == "IF":
@@ -49,21 +80,13 @@ class _Assembly(_State):
         for sc, iname in self.integrators:
             full = sc.full(iname)
             xdot[full] = self.evaluate(sc.graph.integrators[iname][0], sc, f"integrator {full}")
-        outputs: list[tuple[str, Any]] = []
-        for sc in sorted(self.flat.scopes.values(), key=lambda s: s.prefix.count(".")):
-            for oname, text in sc.graph.outputs.items():
-                outputs.append((sc.full(oname), self.evaluate(text, sc, f"output "
-                                                               f"{sc.full(oname)}")))
-        bond_e = [self.get(("e", i)) for i in range(len(flat.bonds))]
-        bond_f = [self.get(("f", i)) for i in range(len(flat.bonds))]
-        for fe in flat.elements.values():  # make sure every parameter is registered
-            for pn in fe.element.params:
-                self.element_param(fe, pn)
-        order = [s.element for s in self.state_info]
-        f_list = [xdot[e] for e in order]
-        x = S.vec([self.states[e] for e in order])
-        f_vec = S.vec(f_list)
-        # -- loops and dependent storage --------------------------------------------
+        return xdot
+
+    def _loop_equations(self, x: Any, f_vec: Any, u_vec: Any
+                        ) -> tuple[list[Any], list[Any], list[str]]:
+        """The unknowns and residuals of the torn loops and of the dependent storage
+        (``z = main * d/dt co(x)``, through the chain rule on x')."""
+        S = self.S
         unknowns: list[Any] = []
         res: list[Any] = []
         who: list[str] = []
@@ -71,7 +94,6 @@ class _Assembly(_State):
             unknowns.append(z)
             res.append(z - val)
             who.append(w)
-        u_vec = S.vec(list(self.inputs.values()))
         for path, z in self.dependent.items():
             fe = self.flat.elements[path]
             b = fe.ports[0]
@@ -91,36 +113,26 @@ class _Assembly(_State):
             unknowns.append(z)
             res.append(z - main * S.entries(dco)[0])
             who.append(f"dependent storage {path}")
-        self.loops = [who] if who else []
+        return unknowns, res, who
+
+    def _solve_loops(self, unknowns: list[Any], res: list[Any], who: list[str]
+                     ) -> tuple[Any, Any]:
+        """Solve the (linear) loop and dependent-storage equations for their unknowns."""
+        S = self.S
         culprits = {"elements": list(dict.fromkeys([e for e, _ in self.tear_sites]
                                                    + list(self.dependent))),
                     "bonds": [bn for _, bn in self.tear_sites]}
-        if unknowns:
-            zv = S.vec(unknowns)
-            rv = S.vec(res)
-            a = S.jacobian(rv, zv)
-            if S.depends_on(a, zv):
-                raise AlgebraicLoopError(
-                    "the loop / dependent-storage equations are not linear in their unknowns "
-                    f"({', '.join(who)}; elements {', '.join(culprits['elements'])}): the "
-                    "engine cannot reduce them", **culprits)
-            zero = S.vec([0.0] * len(unknowns))
-            b0 = S.substitute(rv, zv, zero)
-            self._check_regular(a, who, culprits)
-            sol = S.solve(a, -b0)
-            f_vec = S.substitute(f_vec, zv, sol)
-            outs = S.substitute(S.vec([v for _, v in outputs]), zv, sol)
-            be = S.substitute(S.vec(bond_e), zv, sol)
-            bf = S.substitute(S.vec(bond_f), zv, sol)
-            self.solution: tuple[Any, Any] | None = (zv, sol)
-        else:
-            outs = S.vec([v for _, v in outputs])
-            be, bf = S.vec(bond_e), S.vec(bond_f)
-            self.solution = None
-        self.x_vec, self.f_vec, self.y_vec = x, f_vec, outs
-        self.output_names = [n for n, _ in outputs]
-        self.bond_e, self.bond_f = be, bf
-        self.u_vec = u_vec
+        zv = S.vec(unknowns)
+        rv = S.vec(res)
+        a = S.jacobian(rv, zv)
+        if S.depends_on(a, zv):
+            raise AlgebraicLoopError(
+                "the loop / dependent-storage equations are not linear in their unknowns "
+                f"({', '.join(who)}; elements {', '.join(culprits['elements'])}): the "
+                "engine cannot reduce them", **culprits)
+        b0 = S.substitute(rv, zv, S.vec([0.0] * len(unknowns)))
+        self._check_regular(a, who, culprits)
+        return zv, S.solve(a, -b0)
 
     def _check_regular(self, a: Any, who: list[str],
                        culprits: dict[str, list[str]] | None = None) -> None:

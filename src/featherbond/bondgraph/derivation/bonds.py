@@ -64,51 +64,71 @@ class _BondVariables(_State):
         if k in ("I", "C"):
             return self.storage_output(fe, kind, sg)
         if k == "R":
-            el = fe.element
-            if kind == "e":  # resistance causality: e = law(f)
-                f_port = sg * self.get(("f", bond))
-                if el.law is not None:
-                    return self.evaluate(el.law, fe.scope, f"{path}.law",
-                                         {"f": f_port, **self._own(fe)})
-                if "resistance" not in el.params:
-                    raise CausalityConflictError(
-                        f"R {path} has only a law f(e) (law_f) but its causality needs e(f)",
-                        elements=[path])
-                return self.element_param(fe, "resistance") * f_port
-            e = self.get(("e", bond))
-            if el.law_f is not None:
-                return sg * self.evaluate(el.law_f, fe.scope, f"{path}.law_f",
-                                          {"e": e, **self._own(fe)})
-            if el.law is not None:
-                raise CausalityConflictError(
-                    f"R {path} has only a law e(f) (law) but its causality needs f(e): "
-                    f"give law_f as well", elements=[path])
-            return sg * e / self.element_param(fe, "resistance")
+            return self._resistor_var(fe, kind, bond, sg)
         if k in FIELDS:
             return self.field_output(fe, kind, bond)
         if k in TWO_PORTS:
-            p0, p1 = fe.ports
-            s0, s1 = self.sigma(path, p0), self.sigma(path, p1)
-            pname = "ratio" if k in ("TF", "GY") else "modulus"
-            m = self.element_param(fe, pname)
-            at0 = bond == p0
-            if k in ("TF", "MTF"):
-                if self.imposes(path, p0):  # e0 = m e1 ; f1 = m f0
-                    if kind == "e" and at0:
-                        return m * self.get(("e", p1))
-                    return s1 * m * s0 * self.get(("f", p0))
-                self.divides_by(fe, pname, m)
-                if kind == "e":  # e1 = e0 / m
-                    return self.get(("e", p0)) / m
-                return s0 * s1 * self.get(("f", p1)) / m
-            if kind == "e":  # GY, both efforts: e0 = m f1, e1 = m f0
-                if at0:
-                    return m * s1 * self.get(("f", p1))
-                return m * s0 * self.get(("f", p0))
+            return self._two_port_var(fe, kind, bond)
+        if k in ("0", "1"):
+            return self._junction_var(fe, kind)
+        raise BondGraphError(  # pragma: no cover
+            f"cannot compute {kind} of bond {b.name} at {path}")
+
+    def _resistor_var(self, fe: FlatElement, kind: str, bond: int, sg: int) -> Any:
+        """The variable an R computes: e(f) in resistance causality, f(e) otherwise."""
+        path = fe.path
+        el = fe.element
+        if kind == "e":  # resistance causality: e = law(f)
+            f_port = sg * self.get(("f", bond))
+            if el.law is not None:
+                return self.evaluate(el.law, fe.scope, f"{path}.law",
+                                     {"f": f_port, **self._own(fe)})
+            if "resistance" not in el.params:
+                raise CausalityConflictError(
+                    f"R {path} has only a law f(e) (law_f) but its causality needs e(f)",
+                    elements=[path])
+            return self.element_param(fe, "resistance") * f_port
+        e = self.get(("e", bond))
+        if el.law_f is not None:
+            return sg * self.evaluate(el.law_f, fe.scope, f"{path}.law_f",
+                                      {"e": e, **self._own(fe)})
+        if el.law is not None:
+            raise CausalityConflictError(
+                f"R {path} has only a law e(f) (law) but its causality needs f(e): "
+                f"give law_f as well", elements=[path])
+        return sg * e / self.element_param(fe, "resistance")
+
+    def _two_port_var(self, fe: FlatElement, kind: str, bond: int) -> Any:
+        """The variable a TF/MTF (``e0 = m e1``, ``f1 = m f0``) or GY/MGY (``e0 = m f1``,
+        ``e1 = m f0``) computes on ``bond``, in its causality."""
+        path, k = fe.path, fe.kind
+        p0, p1 = fe.ports
+        s0, s1 = self.sigma(path, p0), self.sigma(path, p1)
+        pname = "ratio" if k in ("TF", "GY") else "modulus"
+        m = self.element_param(fe, pname)
+        at0 = bond == p0
+        if k in ("TF", "MTF"):
+            if self.imposes(path, p0):  # e0 = m e1 ; f1 = m f0
+                if kind == "e" and at0:
+                    return m * self.get(("e", p1))
+                return s1 * m * s0 * self.get(("f", p0))
             self.divides_by(fe, pname, m)
-            if at0:  # f0 = e1 / m
-                return s0 * self.get(("e", p1)) / m
-            return s1 * self.get(("e", p0)) / m
+            if kind == "e":  # e1 = e0 / m
+                return self.get(("e", p0)) / m
+            return s0 * s1 * self.get(("f", p1)) / m
+        if kind == "e":  # GY, both efforts: e0 = m f1, e1 = m f0
+            if at0:
+                return m * s1 * self.get(("f", p1))
+            return m * s0 * self.get(("f", p0))
+        self.divides_by(fe, pname, m)
+        if at0:  # f0 = e1 / m
+            return s0 * self.get(("e", p1)) / m
+        return s1 * self.get(("e", p0)) / m
+
+    def _junction_var(self, fe: FlatElement, kind: str) -> Any:
+        """A 0-junction's common effort or its flow balance; a 1-junction's common flow or
+        its effort balance."""
+        path, k = fe.path, fe.kind
         if k == "0":
             recv = next(j for j in fe.ports if not self.imposes(path, j))
             if kind == "e":
@@ -127,8 +147,6 @@ class _BondVariables(_State):
                 if j != giver:
                     total = total + self.sigma(path, j) * self.get(("e", j))
             return -self.sigma(path, giver) * total
-        raise BondGraphError(  # pragma: no cover
-            f"cannot compute {kind} of bond {b.name} at {path}")
 
     def field_matrix(self, fe: FlatElement) -> Any:
         n = len(fe.ports)
