@@ -410,19 +410,7 @@ def flatten(graph: BondGraph, collect: list[BondGraphError] | None = None) -> Fl
         collect.append(exc)
 
     scopes: dict[str, Scope] = {}
-
-    def build(g: BondGraph, prefix: str, parent: Scope | None, over: dict[str, Any],
-              depth: int) -> Scope:
-        if depth > 64:
-            raise ConnectionError_(f"components nested deeper than 64 at {prefix!r}: a cycle?")
-        sc = Scope(prefix, g, parent, over)
-        scopes[prefix] = sc
-        for inst in g.instances.values():
-            sc.children[inst.name] = build(inst.definition, f"{prefix}{inst.name}.", sc,
-                                           inst.overrides, depth + 1)
-        return sc
-
-    root = build(graph, "", None, {}, 0)
+    root = _build_scopes(graph, "", None, {}, 0, scopes)
     elems: dict[str, FlatElement] = {}
     for sc in scopes.values():
         for name, el in sc.graph.elements.items():
@@ -432,43 +420,69 @@ def flatten(graph: BondGraph, collect: list[BondGraphError] | None = None) -> Fl
     bonds: list[FlatBond] = []
     for sc in scopes.values():
         for b in sc.graph.bonds:
-            bname = sc.full(b.name)
-            ends = []
-            for ep in (b.tail, b.head):
-                try:
-                    ends.append(_resolve_endpoint(sc, ep, elems, f"bond {bname}"))
-                except BondGraphError as exc:
-                    exc.bonds = exc.bonds + (bname,)
-                    problem(exc)
-                    break
-            if len(ends) != 2:
-                continue
-            idx = len(bonds)
-            placed: list[tuple[str, int]] = []
-            for path, two in ends:
-                fe = elems[path]
-                if fe.element.n_ports is None:
-                    fe.ports.append(idx)
-                    placed.append((path, len(fe.ports) - 1))
-                    continue
-                port = two if two is not None else 0
-                if fe.ports[port] != -1:
-                    other = bonds[fe.ports[port]].name
-                    problem(ConnectionError_(
-                        f"bond {bname}: port {port + 1} of {path} already has bond {other}",
-                        elements=[path], bonds=[bname, other]))
-                    break
-                fe.ports[port] = idx
-                placed.append((path, port))
-            if len(placed) == 2:
-                bonds.append(FlatBond(idx, bname, placed[0], placed[1]))
-            else:  # undo a half-placed bond
-                for path, port in placed:
-                    fe = elems[path]
-                    if fe.element.n_ports is None:
-                        fe.ports.pop()
-                    else:
-                        fe.ports[port] = -1
+            _place_bond(sc, b, elems, bonds, problem)
+    _check_ports(elems, problem)
+    for sc in scopes.values():
+        _check_scope(sc, elems, problem)
+    return FlatModel(graph.name, root, elems, bonds, scopes)
+
+
+def _build_scopes(g: BondGraph, prefix: str, parent: Scope | None, over: dict[str, Any],
+                  depth: int, scopes: dict[str, Scope]) -> Scope:
+    """The scope of ``g`` and, recursively, of its instances (registered in ``scopes``)."""
+    if depth > 64:
+        raise ConnectionError_(f"components nested deeper than 64 at {prefix!r}: a cycle?")
+    sc = Scope(prefix, g, parent, over)
+    scopes[prefix] = sc
+    for inst in g.instances.values():
+        sc.children[inst.name] = _build_scopes(inst.definition, f"{prefix}{inst.name}.", sc,
+                                               inst.overrides, depth + 1, scopes)
+    return sc
+
+
+def _place_bond(sc: Scope, b: Bond, elems: dict[str, FlatElement], bonds: list[FlatBond],
+                problem: Any) -> None:
+    """Resolve both ends of a bond and take the element ports it uses (or report why not,
+    leaving no half-placed bond)."""
+    bname = sc.full(b.name)
+    ends = []
+    for ep in (b.tail, b.head):
+        try:
+            ends.append(_resolve_endpoint(sc, ep, elems, f"bond {bname}"))
+        except BondGraphError as exc:
+            exc.bonds = exc.bonds + (bname,)
+            problem(exc)
+            return
+    idx = len(bonds)
+    placed: list[tuple[str, int]] = []
+    for path, two in ends:
+        fe = elems[path]
+        if fe.element.n_ports is None:
+            fe.ports.append(idx)
+            placed.append((path, len(fe.ports) - 1))
+            continue
+        port = two if two is not None else 0
+        if fe.ports[port] != -1:
+            other = bonds[fe.ports[port]].name
+            problem(ConnectionError_(
+                f"bond {bname}: port {port + 1} of {path} already has bond {other}",
+                elements=[path], bonds=[bname, other]))
+            break
+        fe.ports[port] = idx
+        placed.append((path, port))
+    if len(placed) == 2:
+        bonds.append(FlatBond(idx, bname, placed[0], placed[1]))
+        return
+    for path, port in placed:  # undo a half-placed bond
+        fe = elems[path]
+        if fe.element.n_ports is None:
+            fe.ports.pop()
+        else:
+            fe.ports[port] = -1
+
+
+def _check_ports(elems: dict[str, FlatElement], problem: Any) -> None:
+    """Every port bonded, every junction with at least one bond."""
     for path, fe in elems.items():
         if fe.element.n_ports is None:
             if len(fe.ports) == 0:
@@ -479,35 +493,36 @@ def flatten(graph: BondGraph, collect: list[BondGraphError] | None = None) -> Fl
                 what = f"port {i + 1} of " if (fe.element.n_ports or 1) > 1 else ""
                 problem(UnconnectedPortError(f"{what}{fe.kind} element {path} is not connected",
                                              elements=[path]))
-    for sc in scopes.values():
-        for pname, ep in sc.graph.ports.items():
+
+
+def _check_scope(sc: Scope, elems: dict[str, FlatElement], problem: Any) -> None:
+    """A scope's exposed ports resolve, and every expression it holds parses."""
+    for pname, ep in sc.graph.ports.items():
+        try:
+            _resolve_endpoint(sc, ep, elems, f"port {sc.full(pname)}")
+        except BondGraphError as exc:
+            problem(exc)
+    for el in sc.graph.elements.values():
+        texts = dict(el.params)
+        texts.update({k: v for k, v in (("law", el.law), ("law_f", el.law_f)) if v is not None})
+        for key, val in texts.items():
             try:
-                _resolve_endpoint(sc, ep, elems, f"port {sc.full(pname)}")
-            except BondGraphError as exc:
-                problem(exc)
-        for el in sc.graph.elements.values():
-            texts = dict(el.params)
-            texts.update({k: v for k, v in (("law", el.law), ("law_f", el.law_f))
-                          if v is not None})
-            for key, val in texts.items():
-                try:
-                    parse(val, where=f"{sc.full(el.name)}.{key}")
-                except ExpressionError as exc:
-                    exc.elements = (sc.full(el.name),)
-                    problem(exc)
-        # parameters, signals, outputs and integrators given as expressions
-        declared = [(f"parameter {sc.full(n)}", p.value) for n, p in sc.graph.parameters.items()
-                    if isinstance(p.value, str)]
-        declared += [(sc.full(n), v) for n, v in sc.graph.signals.items()]
-        declared += [(sc.full(n), v) for n, v in sc.graph.outputs.items()]
-        declared += [(sc.full(n), v[0]) for n, v in sc.graph.integrators.items()]
-        for where, val in declared:
-            try:
-                parse(val, where=where)
+                parse(val, where=f"{sc.full(el.name)}.{key}")
             except ExpressionError as exc:
-                exc.elements = (where.split(" ")[-1],)
+                exc.elements = (sc.full(el.name),)
                 problem(exc)
-    return FlatModel(graph.name, root, elems, bonds, scopes)
+    # parameters, signals, outputs and integrators given as expressions
+    declared = [(f"parameter {sc.full(n)}", p.value) for n, p in sc.graph.parameters.items()
+                if isinstance(p.value, str)]
+    declared += [(sc.full(n), v) for n, v in sc.graph.signals.items()]
+    declared += [(sc.full(n), v) for n, v in sc.graph.outputs.items()]
+    declared += [(sc.full(n), v[0]) for n, v in sc.graph.integrators.items()]
+    for where, val in declared:
+        try:
+            parse(val, where=where)
+        except ExpressionError as exc:
+            exc.elements = (where.split(" ")[-1],)
+            problem(exc)
 
 
 __all__ = ["Bond", "BondGraph", "FlatBond", "FlatElement", "FlatModel", "Instance",
