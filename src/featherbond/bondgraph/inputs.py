@@ -5,8 +5,8 @@ An input spec is turned into one CasADi expression of the model's states ``x``, 
 ``t`` and parameters ``p``, and the simulator is told its *breakpoints* (times where the
 input or its slope jumps) and its *shortest feature* (the shortest time over which it
 changes, a bound on the solver's step). The simulator integrates piecewise between the
-breakpoints and never lets a step exceed the shortest feature, so no input is ever
-stepped over.
+breakpoints where an input jumps and never lets a step exceed the shortest feature, so
+no input is ever stepped over.
 
 Forms of an input spec
 ----------------------
@@ -229,10 +229,12 @@ def _compare_roots(text: str, table: dict[str, Any], p_value: np.ndarray, p_sym:
             continue
         if x_sym.numel() and ca.depends_on(g, x_sym):
             continue  # a state event: not located in advance
-        fn = ca.Function("g", [t_sym, p_sym], [g])
-        n = 4001
+        # a function of t alone (the parameters fixed), evaluated on all samples at once
+        g_t = ca.substitute(g, p_sym, ca.DM(p_value)) if p_sym.numel() else g
+        fn = ca.Function("g", [t_sym], [g_t])
+        n = 2001
         ts = np.linspace(t0, t1, n)
-        vals = np.asarray(fn.map(n)(ts[None, :], p_value)).ravel()
+        vals = np.asarray(fn(ca.DM(ts).T)).ravel()
         sg = np.sign(vals)
         for k in np.flatnonzero(sg == 0):
             out.append(float(ts[k]))
@@ -243,7 +245,7 @@ def _compare_roots(text: str, table: dict[str, Any], p_value: np.ndarray, p_sym:
                 m = 0.5 * (a + b)
                 if m <= a or m >= b:
                     break
-                fm = float(fn(m, p_value))
+                fm = float(fn(m))
                 if fm == 0:
                     a = b = m
                     break
@@ -418,6 +420,7 @@ class _Planner:
         self.as_params = as_params
         self.items: list[Any] = []
         self.bps: list[float] = []
+        self.signal_bps: list[float] = []
         self.step = math.inf
         self.why: dict[str, str] = {}
         self.shared: dict[int, tuple[Any, list[float], float, str]] = {}
@@ -459,14 +462,16 @@ class _Planner:
             self.items.append(ca.SX(float(spec)))
             self.note("const", float(spec))
 
-    def expression(self, text: str, name: str) -> tuple[Any, list[float]]:
-        """An expression string: its value and the times its comparisons with t switch."""
+    def expression(self, text: str, name: str, locate: bool = True
+                   ) -> tuple[Any, list[float]]:
+        """An expression string: its value and (``locate``) the times its comparisons with
+        t switch."""
         s = self.s
         ex = parse(text, where=f"input {name}")
         table = _symbols(self.model, sorted(ex.names), f"input {name}")
         val = ex.evaluate(lambda n: table[n], casadi_backend())
         roots = _compare_roots(ex.text, table, self.model.param_values, s.p, s.x, s.t,
-                               self.t0, self.t1)
+                               self.t0, self.t1) if locate else []
         self.items.append(ca.SX(val) if isinstance(val, (int, float)) else val)
         self.note("str", text)
         return val, roots
@@ -505,6 +510,7 @@ class _Planner:
         if self.key is not None:
             self.key = None if ca.n_nodes(val) > 20000 else self.key + [("sig", str(val))]
         self.bps += list(spec.breakpoints)
+        self.signal_bps += list(spec.breakpoints)
         if spec.max_step is not None:
             self.step = min(self.step, spec.max_step)
         self.why[name] = spec.description or "SignalInput"
@@ -513,8 +519,10 @@ class _Planner:
         stated_bps, stated_step = _stated(spec, f"input {name}")
         expr_text = spec.expression() if hasattr(spec, "expression") else None
         if isinstance(expr_text, str):
-            # an exact expression of t offered by the signal itself (e.g. a 1-cos gust)
-            _, roots = self.expression(expr_text, name)
+            # an exact expression of t offered by the signal itself (e.g. a 1-cos gust);
+            # a signal that states its breakpoints is trusted (no search for them)
+            _, roots = self.expression(expr_text, name,
+                                       locate=_method(spec, "breakpoints") is None)
             self.bps += roots + stated_bps
             self.step = min(self.step, stated_step)
             self.why[name] = f"exact expression of {type(spec).__name__}"
@@ -541,6 +549,27 @@ class _Planner:
         self.step = min(self.step, dt)
         self.why[name] = f"sampled every {dt:.3g} s, {len(jumps)} jump(s) located"
 
+    def jumps(self, expr: Any, syms: Any, bps: list[float]) -> list[float]:
+        """The breakpoints where some input's value jumps: the integration restarts there.
+        At the others (a kink, a jump in curvature) the input is continuous, and the step
+        bound alone keeps the solver from stepping over the feature. Breakpoints that a
+        SignalInput states are always kept (its value depends on the state)."""
+        if not bps:
+            return bps
+        s = self.s
+        keep = set(self.signal_bps)
+        ts = np.asarray(bps, dtype=float)
+        eps = 1e-9 * np.maximum(1.0, np.abs(ts))
+        fn = ca.Function("u", [s.x, s.t, s.p, syms], [expr])
+        args = (s.x0, None, self.model.param_values, np.asarray(self.num_vals, dtype=float))
+        left = np.asarray(fn(args[0], ca.DM(ts - eps).T, args[2], args[3])).reshape(-1, ts.size)
+        right = np.asarray(fn(args[0], ca.DM(ts + eps).T, args[2], args[3])).reshape(-1,
+                                                                                  ts.size)
+        scale = 1e-6 * (1.0 + np.maximum(np.abs(left), np.abs(right)))
+        jump = np.any(np.abs(right - left) > scale, axis=0) | ~np.all(
+            np.isfinite(left) & np.isfinite(right), axis=0)
+        return [b for b, j in zip(bps, jump, strict=True) if j or b in keep]
+
     def plan(self) -> InputPlan:
         s, t0, t1 = self.s, self.t0, self.t1
         expr = ca.vertcat(*self.items) if self.items else ca.SX(0, 1)
@@ -551,6 +580,7 @@ class _Planner:
                 merged.append(b)
         reads = bool(s.x.numel()) and bool(ca.depends_on(expr, s.x)) if self.items else False
         syms = ca.vertcat(*self.num_syms) if self.num_syms else ca.SX(0, 1)
+        merged = self.jumps(expr, syms, merged)
         return InputPlan(expr, np.asarray(merged, dtype=float), self.step, reads, self.why,
                          syms, np.asarray(self.num_vals, dtype=float),
                          None if self.key is None else tuple(self.key))
