@@ -186,3 +186,13 @@ def test_energy_audit_balances_across_the_restarts(rc):
     supplied = VOLTS**2 * (1 - math.exp(-WIDTH))
     assert audit.supplied[-1] == pytest.approx(supplied, rel=1e-6)
     assert audit.max_relative_residual < 1e-6
+
+
+def test_a_continuous_gust_bounds_the_step_without_restarting():
+    # the 1-cosine gust is continuous at its breakpoints: no restart, but the step is
+    # bounded by its rise time, and the response still matches the fine reference
+    m = series_rc(TAU)
+    res = fb.simulate(m, (0, 0.6), n_out=11, inputs={"V": GUST})
+    assert res.stats["segments"] == 1
+    assert res.stats["max_step"] == pytest.approx(GUST.shortest_feature())
+    np.testing.assert_allclose(res["v"], gust_reference().sol(res.t)[0], atol=1e-4)
