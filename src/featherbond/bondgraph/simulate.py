@@ -116,7 +116,7 @@ def _integrate(solver: Solver, pb: Problem, segments: list[np.ndarray], extra: A
     return np.concatenate(ts), np.hstack(xs), status, message, stats
 
 
-_CACHE_SIZE = 32  # prepared run structures kept per model
+_CACHE_SIZE = 8  # prepared run structures kept per model (each holds its integrators)
 
 
 @dataclass
@@ -317,9 +317,15 @@ def _prepared(s: Any, key: Any, plan: Any, atol_in: np.ndarray, quad: Any) -> _P
         if key is not None:
             cache[key] = prep
             while len(cache) > _CACHE_SIZE:
-                cache.popitem(last=False)
+                try:
+                    cache.popitem(last=False)
+                except KeyError:  # emptied meanwhile by another thread
+                    break
     elif key is not None:
-        cache.move_to_end(key)
+        try:
+            cache.move_to_end(key)
+        except KeyError:  # dropped meanwhile by another thread's run
+            pass
     return prep
 
 
