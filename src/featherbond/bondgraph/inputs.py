@@ -294,6 +294,12 @@ class _Sampler:
         return float(self.many(np.array([t]))[0])
 
 
+def _sorted_unique(values: Any) -> np.ndarray:
+    """``np.unique`` of floats without importing ``numpy.ma`` (20 ms on first use)."""
+    v = np.sort(np.asarray(values, dtype=float))
+    return v[np.concatenate([[True], np.diff(v) > 0])] if v.size else v
+
+
 def _sampled(fn: Callable[..., Any], name: str, t0: float, t1: float, dt: float,
              extra: Sequence[float]) -> tuple[Any, list[float], str]:
     """A linear interpolant of ``fn`` with its jumps located; returns (u(t) SX fn, jumps,
@@ -305,7 +311,8 @@ def _sampled(fn: Callable[..., Any], name: str, t0: float, t1: float, dt: float,
     k0 = math.floor((t0 - origin) / dt)
     k1 = math.ceil((t1 - origin) / dt) + 1
     grid = origin + dt * np.arange(k0, k1 + 1)
-    ts = np.union1d(np.clip(grid, t0, None), [e for e in extra if t0 <= e <= t1 + dt])
+    ts = _sorted_unique(np.concatenate([np.clip(grid, t0, None),
+                                        [e for e in extra if t0 <= e <= t1 + dt]]))
     vals = sampler.many(ts)
     if not np.all(np.isfinite(vals)):
         k = int(np.argmax(~np.isfinite(vals)))
@@ -479,7 +486,7 @@ class _Planner:
     def string(self, name: str, spec: str) -> None:
         _, roots = self.expression(spec, name)
         self.bps += roots
-        gaps = np.diff(np.unique(roots))
+        gaps = np.diff(sorted(set(roots)))
         if gaps.size and gaps.min() > 0:
             self.step = min(self.step, float(gaps.min()))
         if roots:

@@ -70,11 +70,19 @@ def input_expressions(model: CompiledModel, inputs: Mapping[str, InputSpec] | No
     return plan_inputs(model, inputs, float(t_grid[0]), float(t_grid[-1]), input_dt).expr
 
 
+def _on_grid(t: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Which times of ``t`` are (exactly) output times of the sorted ``grid`` (like
+    ``np.isin``, which imports ``numpy.ma``: 20 ms on a first run)."""
+    idx = np.minimum(np.searchsorted(grid, t), grid.size - 1)
+    return grid[idx] == t
+
+
 def _segments(grid: np.ndarray, breakpoints: np.ndarray) -> list[np.ndarray]:
     """Split the output grid at the breakpoints: one time grid per segment, each starting
     at its segment's start (the previous segment's end)."""
     stops = np.concatenate([[grid[0]], breakpoints, [grid[-1]]])
-    nodes = np.union1d(grid, breakpoints)
+    nodes = np.sort(np.concatenate([grid, breakpoints]))  # (np.union1d imports numpy.ma)
+    nodes = nodes[np.concatenate([[True], np.diff(nodes) > 0])]
     out = []
     for a, b in zip(stops[:-1], stops[1:], strict=True):
         inner = nodes[(nodes > a) & (nodes <= b)]
@@ -346,12 +354,12 @@ def _run(solver: Solver, s: Any, pb: Problem, prep: _Prepared, plan: Any
         qpb = Problem(ca.SX.sym("quad", nq), s.t, pb.p, pb.quad, pb.p_value, np.zeros(nq),
                       grid, pb.rtol, pb.atol, pb.max_steps, None, pb.max_step, None)
         t, q, status, message, stats = _integrate(solver, qpb, segs, ends)
-        keep = np.isin(t, grid)
+        keep = _on_grid(t, grid)
         stats["quad"] = q[:, keep]
         message = "no states; quadratures integrated" if status == 0 else message
         return t[keep], np.zeros((0, int(keep.sum()))), status, message, stats
     t, x, status, message, stats = _integrate(solver, pb, segs, ends)
-    keep = np.isin(t, grid)
+    keep = _on_grid(t, grid)
     if "quad" in stats:
         stats["quad"] = stats["quad"][:, keep]
     return t[keep], x[:, keep], status, message, stats
