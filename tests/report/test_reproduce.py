@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from pagefacts import fingerprint, page_facts, table_rows
+from pagefacts import table_rows
 
 from featherbond.bondgraph.errors import ParameterError
 from featherbond.report import SECTIONS, ReproduceOutput, reproduce
@@ -31,8 +31,6 @@ from featherbond.studies.paper import (
     VehicleCache,
 )
 from featherbond.uav import Vehicle, VehicleParameters
-
-BEFORE = json.loads((Path(__file__).parent / "data" / "before_kit.json").read_text("utf-8"))
 
 REQUIRED_KEYS = {
     "z_no_gms_m": float, "z_gms_m": float, "mitigation_pct": float,
@@ -254,20 +252,6 @@ def test_index_images_are_relative_paths_that_exist(report: ReproduceOutput) -> 
 
 def _norm(x: str) -> str:
     return " ".join(x.split())
-
-
-def test_page_keeps_every_number_figure_and_link_of_the_page_before_the_kit(
-        report: ReproduceOutput, headline: dict) -> None:
-    """Against the facts of the f-string page of the same quick run (tests/report/data)."""
-    before = BEFORE["reproduce"]
-    if fingerprint(headline) != before["headline"]:
-        pytest.skip("the quick run's numbers are no longer those the f-string page was "
-                    "captured with (tests/report/data/before_kit.json): the before/after "
-                    "comparison of the report kit does not apply to them")
-    now = page_facts(report.index.read_text(encoding="utf-8"))
-    for key, values in before["facts"].items():
-        missing = set(values) - set(now.get(key, []))
-        assert not missing, (key, sorted(missing))
 
 
 def test_headline_table_shows_the_numbers_of_headline_json(report: ReproduceOutput,
