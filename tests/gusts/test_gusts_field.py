@@ -8,7 +8,13 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from featherbond.gusts import DrydenTurbulence, GustError, GustField, OneMinusCosineGust
+from featherbond.gusts import (
+    DrydenTurbulence,
+    GustError,
+    GustField,
+    OneMinusCosineGust,
+    PulseGust,
+)
 
 
 def _one_cos() -> OneMinusCosineGust:
@@ -71,6 +77,10 @@ def test_breakpoints_and_step_bound_follow_the_profile():
     # a station at y = -0.5 meets it 0.1 s earlier
     assert f.time_breakpoints(0.0, -0.5) == pytest.approx((0.4, 0.8))
     assert f.max_step() == pytest.approx(0.5 * _one_cos().shortest_feature())
+    # the 1-cosine's value does not jump at its ends: no restart is needed there
+    assert f.time_breakpoints(0.0, 0.0, jumps_only=True) == ()
+    pulse = GustField(PulseGust(10.0, 0.5, 0.1), speed=5.0)
+    assert pulse.time_breakpoints(0.0, 0.0, jumps_only=True) == pytest.approx((0.5, 0.6))
 
 
 @pytest.mark.parametrize("kw, name", [({"speed": -1.0}, "speed"),

@@ -370,3 +370,19 @@ def test_cli_style_assignments_parse_and_reject_garbage():
     assert parse_assignments(["motor.voltage=6.0"]) == {"motor.voltage": 6.0}
     with pytest.raises(ParameterError, match="motor.voltage"):
         parse_assignments(["motor.voltage=six"])
+
+
+def test_mass_matrix_through_the_states_equals_the_direct_solve(params, monkeypatch):
+    """The engine solves a rigid mechanism's dependent storage through the few momenta it
+    feeds (a 7 x 7 system here, instead of one unknown per reduced inertia): the same
+    equations as the direct solve, at random states."""
+    from featherbond.bondgraph.derivation.assembly import _Assembly
+
+    fast = Vehicle.build(params, feathers_per_wing=1).model
+    monkeypatch.setattr(_Assembly, "_solve_through_states", lambda self, zv, f: None)
+    slow = Vehicle.build(params, feathers_per_wing=1).model
+    assert fast.f.n_nodes() < 0.5 * slow.f.n_nodes()
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        x = fast.system.x0 + rng.normal(scale=0.3, size=fast.n_states)
+        np.testing.assert_allclose(fast.rhs(x), slow.rhs(x), rtol=1e-9, atol=1e-9)

@@ -141,11 +141,26 @@ class GustField:
         return tt, np.asarray(self.gust(tt), dtype=float)
 
     # -- what a simulator needs -----------------------------------------------------------
-    def time_breakpoints(self, x0: float = 0.0, y: float = 0.0) -> tuple[float, ...]:
+    def time_breakpoints(self, x0: float = 0.0, y: float = 0.0,
+                         jumps_only: bool = False) -> tuple[float, ...]:
         """The profile's breakpoints as met by a point at ``(x0 + speed t, y)``: the times a
-        simulator restarts at (approximate for a point that does not fly at ``speed``)."""
+        simulator restarts at (approximate for a point that does not fly at ``speed``).
+
+        ``jumps_only`` keeps those where the wind itself jumps (a step, a pulse's edges):
+        where only its slope or curvature changes (the 1-cosine's ends), a bounded solver
+        step is enough and a restart only costs time.
+        """
         shift = self._tau(x0, y, 0.0)
-        return tuple(float(b - shift) for b in self.gust.breakpoints())
+        out = []
+        for b in self.gust.breakpoints():
+            if jumps_only:
+                eps = 1e-9 * max(1.0, abs(b))
+                before, after = (float(self.gust(b - eps)), float(self.gust(b + eps)))
+                scale = max(1.0, abs(before), abs(after))
+                if abs(after - before) <= 1e-6 * scale:
+                    continue
+            out.append(float(b - shift))
+        return tuple(out)
 
     def max_step(self) -> float | None:
         """A solver step bound: half the profile's shortest feature (s), or ``None``."""

@@ -341,7 +341,7 @@ class Vehicle:
                 y_nom = float(self.model.output(self.system.x0)[self.system.outputs.index(ys)])
                 out[f"{w}.{inp}"] = SignalInput(
                     _FieldAt(field, xs, ys), reads=(xs, ys),
-                    breakpoints=field.time_breakpoints(0.0, y_nom),
+                    breakpoints=field.time_breakpoints(0.0, y_nom, jumps_only=True),
                     max_step=field.max_step(), description=f"{field!r} at {w}.{tag}")
         return out
 

@@ -51,7 +51,7 @@ class _Assembly(_State):
         be, bf = S.vec(bond_e), S.vec(bond_f)
         self.solution: tuple[Any, Any] | None = None
         if unknowns:
-            zv, sol = self._solve_loops(unknowns, res, who)
+            zv, sol = self._solve_loops(unknowns, res, who, f_vec)
             f_vec, outs = S.substitute(f_vec, zv, sol), S.substitute(outs, zv, sol)
             be, bf = S.substitute(be, zv, sol), S.substitute(bf, zv, sol)
             self.solution = (zv, sol)
@@ -90,6 +90,7 @@ class _Assembly(_State):
         unknowns: list[Any] = []
         res: list[Any] = []
         who: list[str] = []
+        self._dep_terms: list[tuple[Any, Any, Any]] = []
         for z, val, w in self.residuals:
             unknowns.append(z)
             res.append(z - val)
@@ -109,14 +110,16 @@ class _Assembly(_State):
                     f"{fe.kind} {path} is in derivative causality and its "
                     f"{'flow' if fe.kind == 'I' else 'effort'} depends on an input: reducing "
                     f"it would need the input's time derivative", elements=[path])
-            dco = S.mtimes(S.jacobian(co_v, x), f_vec) + S.jacobian(co_v, S.vec([self.t]))
+            j_co, dco_t = S.jacobian(co_v, x), S.jacobian(co_v, S.vec([self.t]))
+            dco = S.mtimes(j_co, f_vec) + dco_t
             unknowns.append(z)
             res.append(z - main * S.entries(dco)[0])
             who.append(f"dependent storage {path}")
+            self._dep_terms.append((main, j_co, dco_t))
         return unknowns, res, who
 
-    def _solve_loops(self, unknowns: list[Any], res: list[Any], who: list[str]
-                     ) -> tuple[Any, Any]:
+    def _solve_loops(self, unknowns: list[Any], res: list[Any], who: list[str],
+                     f_vec: Any = None) -> tuple[Any, Any]:
         """Solve the (linear) loop and dependent-storage equations for their unknowns."""
         S = self.S
         culprits = {"elements": list(dict.fromkeys([e for e, _ in self.tear_sites]
@@ -132,7 +135,40 @@ class _Assembly(_State):
                 "engine cannot reduce them", **culprits)
         b0 = S.substitute(rv, zv, S.vec([0.0] * len(unknowns)))
         self._check_regular(a, who, culprits)
-        return zv, S.solve(a, -b0)
+        small = self._solve_through_states(zv, f_vec) if f_vec is not None else None
+        return zv, small if small is not None else S.solve(a, -b0)
+
+    def _solve_through_states(self, zv: Any, f_vec: Any) -> Any:
+        """The dependent-storage unknowns through the few state derivatives they feed.
+
+        With only dependent storage (no torn loop), ``z = main (J_co x' + dco/dt)`` and
+        ``x'`` depends on ``z`` only in the rows ``S`` of the states the dependent storage is
+        tied to (a rigid mechanism: the independent momenta). So ``z = c + P x'_S`` and
+        ``x'_S = f0_S + F_S z`` give ``(1 - F_S P) x'_S = f0_S + F_S c``: a linear system of
+        the size of ``S`` (the mass matrix of the mechanism's degrees of freedom) instead of
+        one per dependent storage element. The same solution, far smaller expressions.
+        Returns ``None`` where it does not apply (then the unknowns are solved directly).
+        """
+        S = self.S
+        if self.residuals or not isinstance(S, _CasadiSym) or not self._dep_terms:
+            return None
+        import casadi as ca
+
+        n_z = zv.numel()
+        F = ca.jacobian(f_vec, zv)
+        rows = sorted(set(F.sparsity().get_triplet()[0]))
+        if not rows or len(rows) >= n_z:
+            return None
+        other = [i for i in range(f_vec.numel()) if i not in set(rows)]
+        f0 = ca.substitute(f_vec, zv, ca.SX.zeros(n_z))
+        J = ca.vertcat(*[m * j for m, j, _ in self._dep_terms])
+        c = ca.vertcat(*[m * d for m, _, d in self._dep_terms])
+        if other:
+            c = c + ca.mtimes(J[:, other], f0[other])
+        P = J[:, rows]
+        FS = F[rows, :]
+        fs = ca.solve(ca.SX.eye(len(rows)) - ca.mtimes(FS, P), f0[rows] + ca.mtimes(FS, c))
+        return c + ca.mtimes(P, fs)
 
     def _check_regular(self, a: Any, who: list[str],
                        culprits: dict[str, list[str]] | None = None) -> None:
