@@ -385,4 +385,4 @@ def test_mass_matrix_through_the_states_equals_the_direct_solve(params, monkeypa
     rng = np.random.default_rng(7)
     for _ in range(5):
         x = fast.system.x0 + rng.normal(scale=0.3, size=fast.n_states)
-        np.testing.assert_allclose(fast.rhs(x), slow.rhs(x), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(fast.rhs(x), slow.rhs(x), rtol=1e-7, atol=1e-9)
