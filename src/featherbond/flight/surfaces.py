@@ -1,0 +1,222 @@
+"""The flying vehicle's lifting surfaces: a flapping wing of ``M`` strips and a tail.
+
+:func:`strip_wing` is the uav wing (:func:`featherbond.uav.wing`) with its one lumped
+flat-plate load replaced by ``M`` strips (:func:`~featherbond.flight.strips.add_strip`).
+Strip ``j`` sits at span ``s_j = (j - 1/2) l / M`` on the wing's quarter-chord line
+``x = wing_ac_x``, its point ``r = (x_w, side (y_r + s cos theta), s sin theta)``, normal
+``n = (0, -side sin theta, cos theta)``, aft direction ``a = (-1, 0, 0)``; the flap hinge
+moves it along ``n`` at ``s theta'``. Its wind is the input ``gust{j}`` (the world
+vertical wind at its world position, outputs ``s{j}_xn``, ``s{j}_yn``). The lift slope is
+the lifting-line one for the whole wing's ``AR = b^2 / S`` (``S = b c``).
+
+Feathers: feather ``i`` covers the span ``[(i-1) l/N, i l/N]`` and, open by ``o_i``
+(0..1), removes ``area_fraction * o_i`` of the area it covers; strip ``j`` carries
+``1 - gms * area_fraction * sum_i overlap_ij o_i`` of its area (``overlap_ij`` the share
+of strip ``j`` that feather ``i`` covers). The inertia is the uav wing's (beam, skeleton,
+feathers at ``l/2``).
+
+:func:`tail` is a massless all-moving horizontal tail (two strips at ``+-b_t/4``,
+incidence ``i_t + elevator``, the input ``elevator`` in rad) and a vertical tail (one
+strip at half its height), ``tail_arm`` behind the centre of mass.
+"""
+
+from __future__ import annotations
+
+from ..bondgraph import BondGraph, One
+from ..bondgraph.errors import ParameterError
+from ..uav.feather import feather, feather_coefficients
+from ..uav.multibody import body_ports, gravity_parameters, point_mass, turning_body
+from ..uav.params import VehicleParameters
+from .geometry import FlightGeometry
+from .strips import StripCoefficients, add_strip, lifting_line_slope
+
+
+def check_strips(strips: int) -> int:
+    """A whole number of strips >= 1, or a :class:`ParameterError`."""
+    if isinstance(strips, bool) or int(strips) != strips or strips < 1:
+        raise ParameterError(f"strips = {strips!r} must be a whole number >= 1",
+                             parameter="strips")
+    return int(strips)
+
+
+def wing_coefficients(p: VehicleParameters, geom: FlightGeometry) -> StripCoefficients:
+    """The wing's strip coefficients: lifting-line slope at ``AR = b^2 / (b c)``."""
+    ar = p["wing.span"] / p["wing.chord"]
+    return StripCoefficients(lifting_line_slope(ar, e=geom.span_efficiency), geom.cd0, ar,
+                             geom.oswald, geom.stall_deg)
+
+
+def _overlap(i: int, n: int, j: int, m: int) -> float:
+    """Share of strip ``j`` (of ``m``) covered by feather ``i`` (of ``n``), 1-based."""
+    lo, hi = max((i - 1) / n, (j - 1) / m), min(i / n, j / m)
+    return max(0.0, hi - lo) * m
+
+
+def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int = 0,
+               geom: FlightGeometry | None = None, lag: str | None = None) -> BondGraph:
+    """One flapping wing of ``strips`` strips carrying ``feathers`` feathers.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+    side : {1, -1}
+        +1 left, -1 right.
+    strips : int
+        Spanwise strips (>= 1).
+    feathers : int
+        Feathers on the wing (>= 0).
+    geom : FlightGeometry, optional
+    lag : {None, "wagner", "kuessner"}
+        Jones' unsteady lag on every strip.
+
+    Returns
+    -------
+    BondGraph
+        Ports ``hinge`` and ``surge sway heave roll pitch yaw``; parameters ``theta``,
+        ``zb_*``, ``g_n``, ``xn0 yn0 R1* R2*`` set by the vehicle.
+    """
+    m_strips = check_strips(strips)
+    if side not in (1, -1):
+        raise ParameterError(f"side = {side!r}: +1 (left) or -1 (right)", parameter="side")
+    if isinstance(feathers, bool) or int(feathers) != feathers or feathers < 0:
+        raise ParameterError(f"feathers = {feathers!r} must be a whole number >= 0",
+                             parameter="feathers")
+    geom = geom or FlightGeometry()
+    co = feather_coefficients(p, max(feathers, 1))
+    g = BondGraph("strip_wing", doc=__doc__ or "")
+    src = p.item
+    g.parameter("m_beam", p["wing.mass"], unit="kg", positive=True, source=src("wing.mass").source)
+    g.parameter("m_skel", p["feather.skeleton_mass"], unit="kg", positive=True,
+                source=src("feather.skeleton_mass").source)
+    g.parameter("m_feathers", feathers * co["moving_mass"], unit="kg",
+                source="derived: feathers per wing x (flap + stack + coil moving mass)")
+    g.parameter("m_w", "m_beam + m_skel + m_feathers", unit="kg",
+                source="derived: beam + GMS skeleton + feathers")
+    g.parameter("J_beam", p["wing.inertia"], unit="kg m^2", positive=True,
+                source=src("wing.inertia").source)
+    g.parameter("c", p["wing.chord"], unit="m", positive=True, source=src("wing.chord").source)
+    g.parameter("J_w", "J_beam*m_w/m_beam", unit="kg m^2",
+                source="derived: Table 2's beam inertia scaled with the carried mass")
+    g.parameter("J_span", "m_w*c**2/12", unit="kg m^2",
+                source="derived: a plate of chord c about its span axis")
+    g.parameter("l", co["wing_length"], unit="m", positive=True,
+                source="derived: span/2 - body.root_offset")
+    g.parameter("y_r", p["body.root_offset"], unit="m", source=src("body.root_offset").source)
+    g.parameter("d", "0.5*l", unit="m", source="derived: centre of mass of a uniform beam")
+    g.parameter("x_w", geom.wing_ac_x, unit="m", source="flight geometry: wing_ac_x")
+    g.parameter("i_w", geom.wing_incidence, unit="rad", source="flight geometry: wing_incidence")
+    g.parameter("rho", p["flight.air_density"], unit="kg/m^3", positive=True,
+                source=src("flight.air_density").source)
+    g.parameter("side", float(side), unit="1", source="+1 left wing, -1 right wing")
+    g.parameter("theta", 0.0, unit="rad", source="set by the vehicle to the mechanism's angle")
+    g.parameter("gms", 1.0, unit="1", source="1: the feathers' vents act; 0: held shut")
+    g.parameter("a_f", p["feather.area_fraction"] if feathers else 0.0, unit="1",
+                source="feather.area_fraction (0 without feathers)")
+    gravity_parameters(g)
+    body_ports(g)
+    g.add(One("w"))
+    g.expose("hinge", "w")
+    turning_body(g, "rot", ("J_w", "J_span", "J_w + J_span"), q="theta", sigma="side",
+                 rate="w")
+    point_mass(g, "cg", "m_w", ("0", "side*(y_r + d*cos(theta))", "d*sin(theta)"),
+               dr=("0", "-side*d*sin(theta)", "d*cos(theta)"), rate="w")
+    g.signal("n_up", "-side*sin(theta)*zb_y + cos(theta)*zb_z")
+    wc = wing_coefficients(p, geom)
+    n_vec = ("0", "-side*sin(theta)", "cos(theta)")
+    a_vec = ("-1", "0", "0")
+    g.parameter("xn0", 0.0, unit="m", source="set by the vehicle: the body's world x")
+    g.parameter("yn0", 0.0, unit="m", source="set by the vehicle: the body's world y")
+    for i in (1, 2):
+        for j in (1, 2, 3):
+            g.parameter(f"R{i}{j}", 1.0 if i == j else 0.0, unit="1",
+                        source="set by the vehicle: the body-to-world rotation")
+    fdef = feather(p, max(feathers, 1))
+    for i in range(1, feathers + 1):
+        s = f"{(i - 0.5) / feathers:.12g}*l"
+        vn = (f"(-side*sin(theta)*vy.f + cos(theta)*vz.f + side*(y_r*cos(theta) + {s})*wx.f"
+              f" - x_w*cos(theta)*wy.f - side*x_w*sin(theta)*wz.f + {s}*w.f)")
+        vt = f"(-(vx.f + wy.f*{s}*sin(theta) - wz.f*side*(y_r + {s}*cos(theta))))"
+        g.add(fdef, name=f"f{i}", params={"n_up": "n_up", "v_station": vn, "v_t": vt})
+        g.signal(f"sf{i}", s)
+    dl = f"l/{m_strips}"
+    g.signal("strip_width", dl)
+    root_terms, force_terms = [], []
+    for j in range(1, m_strips + 1):
+        s = f"{(j - 0.5) / m_strips:.12g}*l"
+        g.input(f"gust{j}", 0.0, unit="m/s")
+        vents = [f"{_overlap(i, feathers, j, m_strips):.12g}*f{i}.opening"
+                 for i in range(1, feathers + 1) if _overlap(i, feathers, j, m_strips) > 0]
+        factor = f"1 - gms*a_f*({' + '.join(vents)})" if vents else "1"
+        r = ("x_w", f"side*(y_r + {s}*cos(theta))", f"{s}*sin(theta)")
+        add_strip(g, f"s{j}", r=r, n=n_vec, a=a_vec, area=f"c*{dl}", chord="c", coeffs=wc,
+                  wind_up=f"gust{j}", delta="i_w", lag=lag, flap={"w": s},
+                  area_factor=factor)
+        g.output(f"s{j}_xn", f"xn0 + R11*x_w + R12*({r[1]}) + R13*({r[2]})")
+        g.output(f"s{j}_yn", f"yn0 + R21*x_w + R22*({r[1]}) + R23*({r[2]})")
+        root_terms.append(f"s{j}_Rn.e*({s})")
+        force_terms.append(f"s{j}_Rn.e")
+    for c in "xyz":
+        g.output(f"aero_M{c}", " + ".join(f"s{j}_M{c}" for j in range(1, m_strips + 1)))
+    g.output("normal_force", " + ".join(force_terms))
+    g.output("root_moment", " + ".join(root_terms))
+    g.output("aero_power", " + ".join(f"s{j}_power" for j in range(1, m_strips + 1)))
+    g.output("theta", "theta")
+    g.output("omega", "w.f")
+    return g
+
+
+def tail(p: VehicleParameters, geom: FlightGeometry | None = None,
+         lag: str | None = None) -> BondGraph:
+    """The massless tail: an all-moving horizontal tail and a vertical tail.
+
+    Ports ``surge sway heave roll pitch yaw``; input ``elevator`` (rad, nose-down tail
+    load for positive values is a trailing-edge-up all-moving tail's negative incidence:
+    the tail's incidence is ``htail_incidence + elevator``), inputs ``gust_h1 gust_h2
+    gust_v`` (world vertical wind at its strips).
+    """
+    geom = geom or FlightGeometry()
+    g = BondGraph("tail", doc=__doc__ or "")
+    g.parameter("rho", p["flight.air_density"], unit="kg/m^3", positive=True,
+                source=p.item("flight.air_density").source)
+    g.parameter("l_t", geom.tail_arm, unit="m", positive=True, source="flight geometry: tail_arm")
+    g.parameter("b_t", geom.htail_span, unit="m", positive=True,
+                source="flight geometry: htail_span")
+    g.parameter("c_t", geom.htail_chord, unit="m", positive=True,
+                source="flight geometry: htail_chord")
+    g.parameter("i_t", geom.htail_incidence, unit="rad", source="flight geometry")
+    g.parameter("h_v", geom.vtail_height, unit="m", positive=True,
+                source="flight geometry: vtail_height")
+    g.parameter("c_v", geom.vtail_chord, unit="m", positive=True,
+                source="flight geometry: vtail_chord")
+    gravity_parameters(g)
+    body_ports(g)
+    g.input("elevator", 0.0, unit="rad")
+    ht = StripCoefficients(lifting_line_slope(geom.htail_aspect_ratio,
+                                              e=geom.span_efficiency),
+                           geom.cd0, geom.htail_aspect_ratio, geom.oswald, geom.stall_deg)
+    vt = StripCoefficients(lifting_line_slope(geom.vtail_aspect_ratio,
+                                              e=geom.span_efficiency),
+                           geom.cd0, geom.vtail_aspect_ratio, geom.oswald, geom.stall_deg)
+    g.parameter("xn0", 0.0, unit="m", source="set by the vehicle")
+    g.parameter("yn0", 0.0, unit="m", source="set by the vehicle")
+    for i in (1, 2):
+        for j in (1, 2, 3):
+            g.parameter(f"R{i}{j}", 1.0 if i == j else 0.0, unit="1", source="set by the vehicle")
+    pts = {"h1": ("-l_t", "b_t/4", "0"), "h2": ("-l_t", "-b_t/4", "0"),
+           "v": ("-l_t", "0", "h_v/2")}
+    for tag in ("h1", "h2"):
+        g.input(f"gust_{tag}", 0.0, unit="m/s")
+        add_strip(g, tag, r=pts[tag], n=("0", "0", "1"), a=("-1", "0", "0"),
+                  area="b_t*c_t/2", chord="c_t", coeffs=ht, wind_up=f"gust_{tag}",
+                  delta="i_t + elevator", lag=lag)
+    g.input("gust_v", 0.0, unit="m/s")
+    add_strip(g, "v", r=pts["v"], n=("0", "1", "0"), a=("-1", "0", "0"), area="h_v*c_v",
+              chord="c_v", coeffs=vt, wind_up="gust_v", lag=lag)
+    for tag, r in pts.items():
+        g.output(f"{tag}_xn", f"xn0 + R11*({r[0]}) + R12*({r[1]}) + R13*({r[2]})")
+        g.output(f"{tag}_yn", f"yn0 + R21*({r[0]}) + R22*({r[1]}) + R23*({r[2]})")
+    for c in "xyz":
+        g.output(f"aero_M{c}", f"h1_M{c} + h2_M{c} + v_M{c}")
+    g.output("htail_force", "h1_Rn.e + h2_Rn.e")
+    g.output("aero_power", "h1_power + h2_power + v_power")
+    return g

@@ -1,0 +1,327 @@
+"""Gliding trim, its linearization and the classic flight modes.
+
+Steady gliding (wings held, crankshaft clamped, motors off) is an equilibrium of the
+vehicle's equations except for the position (``xn yn zn``) and heading (``psi``), which
+grow or stay put, and the held crank angles (``phi' = 0`` identically). The trim solves
+``x'_k = 0`` for every other state together with ``speed = V``, the unknowns being those
+states and the elevator: a square system, solved by Newton's method on the compiled
+model's ``f`` with CasADi's exact Jacobian and a backtracking line search. A result is
+returned whatever happens (:class:`TrimResult`: status, residual, last iterate).
+
+Modes: the linearization ``A = df/dx`` at the trim, without the position, heading and
+held-crank rows (they are pure integrators, so the other eigenvalues are unchanged). Each
+eigenvalue is assigned to the group of states with the largest participation factor
+(``|w_i v_i|``, left and right eigenvectors: scale-free): longitudinal rigid body (surge,
+heave, pitch rate, pitch), lateral (sway, roll rate, yaw rate, roll), feathers, motors,
+unsteady lag. Longitudinal: the slowest oscillatory pair is the phugoid, the faster
+roots the short period. Lateral: the oscillatory pair is the Dutch roll, the fastest
+real root the roll subsidence, the slowest the spiral.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..bondgraph.errors import ParameterError
+from .vehicle import FlyingVehicle
+
+#: states that are not part of the equilibrium (positions, heading, held crank)
+FREE = ("x_body.xn", "x_body.yn", "x_body.zn", "x_body.psi")
+LONGITUDINAL = ("p_body.Mx", "p_body.Mz", "p_body.Iy", "x_body.theta")
+LATERAL = ("p_body.My", "p_body.Ix", "p_body.Iz", "x_body.phi")
+
+
+@dataclass
+class TrimResult:
+    """The outcome of a trim: never a bare number.
+
+    Attributes
+    ----------
+    status : str
+        ``"converged"``, ``"max_iterations"`` or ``"stalled"`` (the line search failed).
+    residual : float
+        ``max |x'_k|`` over the trimmed states and ``|speed - V|`` at the last iterate.
+    x : numpy.ndarray
+        The last iterate's full state.
+    elevator_rad, speed_m_s, gamma_rad, theta_rad, alpha_rad : float
+        Elevator; speed; flight-path angle (positive climbing); pitch attitude (positive
+        nose up, i.e. ``-x_body.theta`` in the body's ZYX angles with y left, z up);
+        angle of attack.
+    iterations : int
+    u : numpy.ndarray
+        The input vector at the trim.
+    """
+
+    status: str
+    residual: float
+    x: np.ndarray
+    u: np.ndarray
+    elevator_rad: float
+    speed_m_s: float
+    gamma_rad: float
+    theta_rad: float
+    alpha_rad: float
+    iterations: int
+    history: list[float] = field(default_factory=list)
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"status": self.status, "speed_m_s": self.speed_m_s,
+                "gamma_rad": self.gamma_rad, "theta_rad": self.theta_rad,
+                "alpha_rad": self.alpha_rad, "elevator_rad": self.elevator_rad,
+                "residual": self.residual, "iterations": self.iterations}
+
+
+def _trim_functions(fv: FlyingVehicle, speed: float) -> tuple[ca.Function, list[int], int]:
+    sysm, m = fv.system, fv.model
+    states = sysm.states
+    held = [i for i, s in enumerate(states) if s in FREE or s.startswith("x_mech_")]
+    keep = [i for i in range(len(states)) if i not in held]
+    z = ca.SX.sym("z", len(keep) + 1)
+    x0 = ca.DM(sysm.x0)
+    xs = ca.SX(x0)
+    for k, i in enumerate(keep):
+        xs[i] = z[k]
+    ui = sysm.inputs.index("tail.elevator")
+    u = ca.SX(ca.DM(sysm.u0))
+    for s in ("motor_l.V", "motor_r.V"):
+        u[sysm.inputs.index(s)] = 0.0
+    u[ui] = z[-1]
+    pv = ca.DM(m.param_values)
+    f = m.f(xs, u, 0.0, pv)
+    y = m.g(xs, u, 0.0, pv)
+    res = ca.vertcat(f[keep], y[sysm.outputs.index("speed")] - speed)
+    F = ca.Function("trim_res", [z], [res, ca.jacobian(res, z), xs, u])
+    return F, keep, ui
+
+
+def _initial_guess(fv: FlyingVehicle, speed: float, alpha: float,
+                   gamma: float) -> np.ndarray:
+    """A state whose body velocity is ``(V cos a, 0, -V sin a)`` at pitch ``gamma + a``."""
+    return state_at(fv, (speed * math.cos(alpha), 0.0, -speed * math.sin(alpha)),
+                    pitch=gamma + alpha)
+
+
+def state_at(fv: FlyingVehicle, velocity: Sequence[float],
+             rates: Sequence[float] = (0.0, 0.0, 0.0), *, pitch: float = 0.0,
+             roll: float = 0.0) -> np.ndarray:
+    """The state of the (held-wing) vehicle whose torso moves at ``velocity`` (body axes,
+    m/s) and turns at ``rates`` (rad/s), at pitch attitude ``pitch`` (nose up) and roll
+    ``roll``; every other state at its initial value. The body's momentum states are the
+    vehicle's generalized momenta (the engine reduces the parts' inertias into them):
+    they are solved from the velocities, linear in them at a fixed configuration."""
+    sysm, m = fv.system, fv.model
+    x = np.array(sysm.x0, dtype=float)
+    x[sysm.states.index("x_body.theta")] = -pitch
+    x[sysm.states.index("x_body.phi")] = roll
+    mom = [sysm.states.index(f"p_body.{k}") for k in ("Mx", "My", "Mz", "Ix", "Iy", "Iz")]
+    vel = [sysm.outputs.index(k) for k in ("u_b", "v_b", "w_b", "p_b", "q_b", "r_b")]
+    xs = ca.SX.sym("x", len(x))
+    jac = ca.Function("jv", [xs], [ca.jacobian(m.g(xs, sysm.u0, 0.0, m.param_values), xs)])
+    j = np.asarray(jac(x))[np.ix_(vel, mom)]
+    target = np.array([*velocity, *rates], dtype=float)
+    x[mom] = 0.0
+    offset = m.output(x)[vel]
+    x[mom] = np.linalg.solve(j, target - offset)
+    return x
+
+
+def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: float = 0.12,
+               gamma_guess: float = -0.12, elevator_guess: float = 0.0, tol: float = 1e-10,
+               max_iter: int = 60) -> TrimResult:
+    """Solve steady gliding at ``speed`` (default: the vehicle file's flight speed).
+
+    Parameters
+    ----------
+    fv : FlyingVehicle
+        Built with ``mode="glide"``.
+    speed : float, optional
+        Flight speed (m/s).
+    alpha_guess, gamma_guess, elevator_guess : float
+        The starting point (rad).
+    tol : float
+        Stop when the residual (max norm) is below it.
+    max_iter : int
+
+    Returns
+    -------
+    TrimResult
+        With its status; read ``converged`` before using the numbers.
+
+    Raises
+    ------
+    ParameterError
+        For a vehicle that is not gliding, has no tail input, or a non-positive speed.
+    """
+    if fv.mode != "glide":
+        raise ParameterError("glide_trim needs a vehicle built with mode='glide'",
+                             parameter="mode")
+    if not fv.with_tail:
+        raise ParameterError("glide_trim needs the tail's elevator (with_tail=True)",
+                             parameter="with_tail")
+    v = fv.params["flight.speed"] if speed is None else float(speed)
+    if not math.isfinite(v) or v <= 0:
+        raise ParameterError(f"speed = {speed!r} must be positive", parameter="speed")
+    F, keep, ui = _trim_functions(fv, v)
+    x = _initial_guess(fv, v, alpha_guess, gamma_guess)
+    z = np.concatenate([x[keep], [elevator_guess]])
+    history: list[float] = []
+    status = "max_iterations"
+    it = 0
+    while it < max_iter:
+        it += 1
+        r, j = (np.asarray(a, dtype=float) for a in F(z)[:2])
+        r = r.ravel()
+        norm = float(np.max(np.abs(r)))
+        history.append(norm)
+        if norm < tol:
+            status = "converged"
+            break
+        try:
+            step = np.linalg.solve(j, -r)
+        except np.linalg.LinAlgError:
+            step = np.linalg.lstsq(j, -r, rcond=None)[0]
+        lam, ok = 1.0, False
+        n2 = float(np.linalg.norm(r))
+        while lam > 1e-6:
+            zt = z + lam * step
+            rt = np.asarray(F(zt)[0], dtype=float).ravel()
+            if np.all(np.isfinite(rt)) and np.linalg.norm(rt) < (1 - 1e-4 * lam) * n2:
+                z, ok = zt, True
+                break
+            lam *= 0.5
+        if not ok:
+            status = "stalled"
+            break
+    out = F(z)
+    r = np.asarray(out[0], dtype=float).ravel()
+    norm = float(np.max(np.abs(r)))
+    if status != "converged" and norm < tol:
+        status = "converged"
+    xf = np.asarray(out[2], dtype=float).ravel()
+    uf = np.asarray(out[3], dtype=float).ravel()
+    y = fv.model.output(xf, uf)
+    o = fv.system.outputs
+    gamma = math.atan2(y[o.index("cm_vz")], math.hypot(y[o.index("cm_vx")], y[o.index("cm_vy")]))
+    return TrimResult(status, norm, xf, uf, float(z[-1]), float(y[o.index("speed")]), gamma,
+                      -float(xf[fv.system.states.index("x_body.theta")]),
+                      float(y[o.index("alpha")]), it, history)
+
+
+@dataclass
+class Mode:
+    """One mode of the linearized vehicle.
+
+    ``eigenvalues`` (1 or 2, a conjugate pair), ``period_s`` (``2 pi / omega_d``, None for
+    a real root), ``damping_ratio`` (``-Re / |lambda|``), ``time_constant_s``
+    (``-1 / Re``; negative: a growing mode's doubling time over ln 2), ``group``.
+    """
+
+    name: str
+    eigenvalues: list[complex]
+    period_s: float | None
+    damping_ratio: float
+    time_constant_s: float
+    group: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"name": self.name,
+                "eigenvalues": [[float(e.real), float(e.imag)] for e in self.eigenvalues],
+                "period_s": self.period_s, "damping_ratio": self.damping_ratio,
+                "time_constant_s": self.time_constant_s, "group": self.group}
+
+
+def _group(state: str) -> str:
+    if state in LONGITUDINAL:
+        return "longitudinal"
+    if state in LATERAL:
+        return "lateral"
+    if "_lag" in state:
+        return "unsteady lag"
+    if ".f" in state and state.split(".")[0].startswith(("p_wing", "q_wing", "x_wing")):
+        return "feather"
+    if "motor" in state:
+        return "motor"
+    return "other"
+
+
+def flight_modes(fv: FlyingVehicle, trim: TrimResult) -> list[Mode]:
+    """The linearized vehicle's modes at a trim, named (see the module docstring)."""
+    sysm = fv.system
+    keep = [i for i, s in enumerate(sysm.states) if s not in FREE and not s.startswith("x_mech_")]
+    a_full = np.asarray(fv.model.jac_x(trim.x, trim.u, 0.0, fv.model.param_values), dtype=float)
+    a = a_full[np.ix_(keep, keep)]
+    lam, vr = np.linalg.eig(a)
+    vl = np.linalg.inv(vr).T  # rows of inv(V) are the left eigenvectors
+    names = [sysm.states[i] for i in keep]
+    groups = [_group(n) for n in names]
+    seen: set[int] = set()
+    modes: list[tuple[str, list[complex]]] = []
+    for k in range(len(lam)):
+        if k in seen:
+            continue
+        seen.add(k)
+        ev = [complex(lam[k])]
+        if abs(lam[k].imag) > 1e-9:
+            if lam[k].imag < 0:
+                continue  # its partner carries it
+            part = [m for m in range(len(lam)) if m not in seen
+                    and abs(lam[m] - np.conj(lam[k])) < 1e-8 * (1 + abs(lam[k]))]
+            if part:
+                seen.add(part[0])
+            ev.append(complex(np.conj(lam[k])))
+        pf = np.abs(vl[:, k] * vr[:, k])
+        share: dict[str, float] = {}
+        for gname, w in zip(groups, pf, strict=True):
+            share[gname] = share.get(gname, 0.0) + float(w)
+        modes.append((max(share, key=lambda q: share[q]), ev))
+    # drop the partners skipped above (negative imaginary part) that were never paired
+    out: list[Mode] = []
+    for grp in ("longitudinal", "lateral"):
+        ms = [ev for g_, ev in modes if g_ == grp]
+        osc = sorted([ev for ev in ms if len(ev) == 2], key=lambda e: abs(e[0]))
+        real = sorted([ev for ev in ms if len(ev) == 1], key=lambda e: abs(e[0]))
+        if grp == "longitudinal":
+            if osc:
+                out.append(_mode("phugoid", osc[0], grp))
+            for ev in osc[1:]:
+                out.append(_mode("short period", ev, grp))
+            for ev in real:
+                out.append(_mode("short period (real root)" if abs(ev[0]) > 1.0 else
+                                 "longitudinal (real root)", ev, grp))
+        else:
+            for ev in osc:
+                out.append(_mode("Dutch roll", ev, grp))
+            if real:
+                out.append(_mode("roll subsidence", real[-1], grp))
+            if len(real) > 1:
+                out.append(_mode("spiral", real[0], grp))
+            for ev in real[1:-1]:
+                out.append(_mode("lateral (real root)", ev, grp))
+    for g_, ev in modes:
+        if g_ not in ("longitudinal", "lateral"):
+            out.append(_mode(g_, ev, g_))
+    return out
+
+
+def _mode(name: str, ev: list[complex], group: str) -> Mode:
+    lam = ev[0]
+    mag = abs(lam)
+    zeta = -lam.real / mag if mag > 0 else 0.0
+    period = 2 * math.pi / abs(lam.imag) if abs(lam.imag) > 1e-12 else None
+    tc = -1.0 / lam.real if abs(lam.real) > 1e-14 else math.inf
+    return Mode(name, ev, period, zeta, tc, group)
+
+
+def lanchester_period(speed: float, g: float = 9.81) -> float:
+    """Lanchester's phugoid period ``pi sqrt(2) V / g`` (s)."""
+    return math.pi * math.sqrt(2.0) * speed / g
