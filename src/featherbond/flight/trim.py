@@ -28,6 +28,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ..bondgraph import CompiledModel
 from ..bondgraph.errors import ParameterError
 from .vehicle import FlyingVehicle
 
@@ -35,6 +36,10 @@ from .vehicle import FlyingVehicle
 FREE = ("x_body.xn", "x_body.yn", "x_body.zn", "x_body.psi")
 LONGITUDINAL = ("p_body.Mx", "p_body.Mz", "p_body.Iy", "x_body.theta")
 LATERAL = ("p_body.My", "p_body.Ix", "p_body.Iz", "x_body.phi")
+#: default glide speed (m/s): the vehicle file's 5 m/s is below this glider's stall speed
+#: (C_L = 1.36 needed against a C_L,max of about 0.9 of the strip law), 7 m/s is near it
+#: with 8 feathers per wing (1.71 kg); at 8 m/s C_L is 0.5-0.65
+GLIDE_SPEED = 8.0
 
 
 @dataclass
@@ -69,6 +74,7 @@ class TrimResult:
     alpha_rad: float
     iterations: int
     history: list[float] = field(default_factory=list)
+    vents: str = "shut"
 
     @property
     def converged(self) -> bool:
@@ -81,8 +87,18 @@ class TrimResult:
                 "residual": self.residual, "iterations": self.iterations}
 
 
-def _trim_functions(fv: FlyingVehicle, speed: float) -> tuple[ca.Function, list[int], int]:
-    sysm, m = fv.system, fv.model
+def trim_model(fv: FlyingVehicle, vents: str = "shut") -> CompiledModel:
+    """The compiled model a trim uses: ``vents="shut"`` holds every feather's vent shut
+    (``gms = 0``, the feathers closed), ``"active"`` lets them act."""
+    if vents not in ("shut", "active"):
+        raise ParameterError(f"vents = {vents!r}: choose 'shut' or 'active'", parameter="vents")
+    gms = [k for k in fv.model.params if k.endswith(".gms")]
+    return fv.model.with_params({k: 0.0 if vents == "shut" else 1.0 for k in gms})
+
+
+def _trim_functions(fv: FlyingVehicle, speed: float,
+                    m: CompiledModel) -> tuple[ca.Function, list[int], int]:
+    sysm = fv.system
     states = sysm.states
     held = [i for i, s in enumerate(states) if s in FREE or s.startswith("x_mech_")]
     keep = [i for i in range(len(states)) if i not in held]
@@ -137,8 +153,8 @@ def state_at(fv: FlyingVehicle, velocity: Sequence[float],
 
 def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: float = 0.12,
                gamma_guess: float = -0.12, elevator_guess: float = 0.0, tol: float = 1e-10,
-               max_iter: int = 60) -> TrimResult:
-    """Solve steady gliding at ``speed`` (default: the vehicle file's flight speed).
+               max_iter: int = 60, vents: str = "shut") -> TrimResult:
+    """Solve steady gliding at ``speed`` (default :data:`GLIDE_SPEED`).
 
     Parameters
     ----------
@@ -151,6 +167,9 @@ def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: fl
     tol : float
         Stop when the residual (max norm) is below it.
     max_iter : int
+    vents : {"shut", "active"}
+        ``"shut"`` (default): the feathers closed (``gms = 0``), as a held glide is
+        trimmed; ``"active"``: their vents act (the trim then also balances their opening).
 
     Returns
     -------
@@ -168,12 +187,15 @@ def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: fl
     if not fv.with_tail:
         raise ParameterError("glide_trim needs the tail's elevator (with_tail=True)",
                              parameter="with_tail")
-    v = fv.params["flight.speed"] if speed is None else float(speed)
+    v = GLIDE_SPEED if speed is None else float(speed)
     if not math.isfinite(v) or v <= 0:
         raise ParameterError(f"speed = {speed!r} must be positive", parameter="speed")
-    F, keep, ui = _trim_functions(fv, v)
+    model = trim_model(fv, vents)
+    F, keep, ui = _trim_functions(fv, v, model)
     x = _initial_guess(fv, v, alpha_guess, gamma_guess)
     z = np.concatenate([x[keep], [elevator_guess]])
+    col = np.concatenate([fv.atol(1.0)[keep], [1.0]])
+    row: np.ndarray | None = None
     history: list[float] = []
     status = "max_iterations"
     it = 0
@@ -186,16 +208,21 @@ def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: fl
         if norm < tol:
             status = "converged"
             break
-        try:
-            step = np.linalg.solve(j, -r)
-        except np.linalg.LinAlgError:
-            step = np.linalg.lstsq(j, -r, rcond=None)[0]
+        # equilibrate: unknowns by their scale (PZT charges ~1e-11 C), equations by the
+        # rows of the scaled Jacobian, so that the line search weighs them alike
+        js = j * col
+        if row is None:
+            row = 1.0 / np.maximum(np.max(np.abs(js), axis=1), 1e-300)
+        # minimum-norm step: each feather's equilibria are a family (its controller's
+        # charge integrator and flap share two neutral directions), so the Jacobian is
+        # rank-deficient there; the rigid-body part is regular
+        step = col * np.linalg.lstsq(js * row[:, None], -r * row, rcond=1e-12)[0]
         lam, ok = 1.0, False
-        n2 = float(np.linalg.norm(r))
+        n2 = float(np.linalg.norm(r * row))
         while lam > 1e-6:
             zt = z + lam * step
             rt = np.asarray(F(zt)[0], dtype=float).ravel()
-            if np.all(np.isfinite(rt)) and np.linalg.norm(rt) < (1 - 1e-4 * lam) * n2:
+            if np.all(np.isfinite(rt)) and np.linalg.norm(rt * row) < (1 - 1e-4 * lam) * n2:
                 z, ok = zt, True
                 break
             lam *= 0.5
@@ -209,12 +236,12 @@ def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: fl
         status = "converged"
     xf = np.asarray(out[2], dtype=float).ravel()
     uf = np.asarray(out[3], dtype=float).ravel()
-    y = fv.model.output(xf, uf)
+    y = model.output(xf, uf)
     o = fv.system.outputs
     gamma = math.atan2(y[o.index("cm_vz")], math.hypot(y[o.index("cm_vx")], y[o.index("cm_vy")]))
     return TrimResult(status, norm, xf, uf, float(z[-1]), float(y[o.index("speed")]), gamma,
                       -float(xf[fv.system.states.index("x_body.theta")]),
-                      float(y[o.index("alpha")]), it, history)
+                      float(y[o.index("alpha")]), it, history, vents)
 
 
 @dataclass
@@ -258,7 +285,8 @@ def flight_modes(fv: FlyingVehicle, trim: TrimResult) -> list[Mode]:
     """The linearized vehicle's modes at a trim, named (see the module docstring)."""
     sysm = fv.system
     keep = [i for i, s in enumerate(sysm.states) if s not in FREE and not s.startswith("x_mech_")]
-    a_full = np.asarray(fv.model.jac_x(trim.x, trim.u, 0.0, fv.model.param_values), dtype=float)
+    model = trim_model(fv, trim.vents)
+    a_full = np.asarray(model.jac_x(trim.x, trim.u, 0.0, model.param_values), dtype=float)
     a = a_full[np.ix_(keep, keep)]
     lam, vr = np.linalg.eig(a)
     vl = np.linalg.inv(vr).T  # rows of inv(V) are the left eigenvectors
@@ -283,11 +311,18 @@ def flight_modes(fv: FlyingVehicle, trim: TrimResult) -> list[Mode]:
         share: dict[str, float] = {}
         for gname, w in zip(groups, pf, strict=True):
             share[gname] = share.get(gname, 0.0) + float(w)
-        modes.append((max(share, key=lambda q: share[q]), ev))
+        grp = max(share, key=lambda q: share[q])
+        roll = sum(float(w) for n_, w in zip(names, pf, strict=True)
+                   if n_ in ("p_body.Ix", "x_body.phi"))
+        yaw = sum(float(w) for n_, w in zip(names, pf, strict=True)
+                  if n_ in ("p_body.My", "p_body.Iz"))
+        if grp == "lateral":
+            grp = "lateral-roll" if roll > yaw else "lateral-yaw"
+        modes.append((grp, ev))
     # drop the partners skipped above (negative imaginary part) that were never paired
     out: list[Mode] = []
     for grp in ("longitudinal", "lateral"):
-        ms = [ev for g_, ev in modes if g_ == grp]
+        ms = [ev for g_, ev in modes if g_.startswith(grp)]
         osc = sorted([ev for ev in ms if len(ev) == 2], key=lambda e: abs(e[0]))
         real = sorted([ev for ev in ms if len(ev) == 1], key=lambda e: abs(e[0]))
         if grp == "longitudinal":
@@ -299,16 +334,26 @@ def flight_modes(fv: FlyingVehicle, trim: TrimResult) -> list[Mode]:
                 out.append(_mode("short period (real root)" if abs(ev[0]) > 1.0 else
                                  "longitudinal (real root)", ev, grp))
         else:
-            for ev in osc:
-                out.append(_mode("Dutch roll", ev, grp))
-            if real:
-                out.append(_mode("roll subsidence", real[-1], grp))
-            if len(real) > 1:
-                out.append(_mode("spiral", real[0], grp))
-            for ev in real[1:-1]:
-                out.append(_mode("lateral (real root)", ev, grp))
+            lat = [(g_, ev) for g_, ev in modes if g_.startswith("lateral")]
+            osc_l = [(g_, ev) for g_, ev in lat if len(ev) == 2]
+            real_l = sorted([ev for g_, ev in lat if len(ev) == 1], key=lambda e: abs(e[0]))
+            for g_, ev in osc_l:
+                out.append(_mode("Dutch roll" if g_ == "lateral-yaw" else
+                                 "roll subsidence (oscillatory: coupled with the lag)", ev, grp))
+            if real_l:
+                fast = real_l[-1]
+                roll_osc = any(g_ == "lateral-roll" for g_, _ in osc_l)
+                if len(real_l) > 1 or not roll_osc:
+                    out.append(_mode("roll subsidence", fast, grp))
+                    rest = real_l[:-1]
+                else:
+                    rest = real_l
+                if rest:
+                    out.append(_mode("spiral", rest[0], grp))
+                for ev in rest[1:]:
+                    out.append(_mode("lateral (real root)", ev, grp))
     for g_, ev in modes:
-        if g_ not in ("longitudinal", "lateral"):
+        if not g_.startswith(("longitudinal", "lateral")):
             out.append(_mode(g_, ev, g_))
     return out
 
