@@ -12,6 +12,8 @@
     featherbond model     MODEL.toml [--equations] [--latex] [--t-end T] [--csv F]
                           [--linearize F.npz] [--draw F.svg] [--set NAME=VALUE ...]
     featherbond fmu       MODEL --out NAME.fmu [--kind me|cs] [--fmi 3|2]
+    featherbond fly       --out DIR [--mode glide|flap] [--feathers-per-wing N] [--strips M]
+                          [--speed V] [--gust A] [--gust-length L] [--t-end T] [--lag ...]
                           (MODEL: a model file .toml, or vehicle, feather, motor, wing, body)
 
 Errors of the library (:class:`featherbond.bondgraph.errors.BondGraphError` and its
@@ -495,7 +497,57 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--single-file", action="store_true",
                    help="inline the figures and data files into report.html (data URIs)")
     w.set_defaults(func=cmd_sweep)
+
+    fl = sub.add_parser("fly", help="trim or flap the flying vehicle; write flight.json",
+                        description="Gliding trim and modes, or the flapping orbit and its "
+                                    "Floquet multipliers, and a 1-cosine gust response with "
+                                    "and without the GMS (see docs/flight.md).")
+    fl.add_argument("--out", "-o", type=Path, required=True, metavar="DIR")
+    fl.add_argument("--mode", choices=("glide", "flap"), default="glide")
+    fl.add_argument("--feathers-per-wing", type=int, default=8)
+    fl.add_argument("--strips", type=int, default=8)
+    fl.add_argument("--speed", type=float, default=None,
+                    help="m/s (default 8 in a glide, 9 flapping)")
+    fl.add_argument("--gust", type=float, default=2.0, help="1-cosine amplitude, m/s (0: none)")
+    fl.add_argument("--gust-length", type=float, default=2.0, help="m, onset to peak")
+    fl.add_argument("--t-end", type=float, default=3.0, help="gust response duration, s")
+    fl.add_argument("--lag", choices=("wagner", "kuessner", "none"), default="wagner")
+    fl.set_defaults(func=cmd_fly)
     return ap
+
+
+def cmd_fly(args: argparse.Namespace) -> int:
+    import json
+
+    from .flight.case import FlightCase, run_case
+
+    if args.feathers_per_wing < 0:
+        raise CLIError(f"--feathers-per-wing {args.feathers_per_wing}: must be >= 0")
+    speed = args.speed if args.speed is not None else (8.0 if args.mode == "glide" else 9.0)
+    case = FlightCase(mode=args.mode, feathers_per_wing=args.feathers_per_wing,
+                      strips=args.strips, speed=speed, gust_amplitude=args.gust,
+                      gust_length_m=args.gust_length, duration_s=args.t_end,
+                      lag=None if args.lag == "none" else args.lag)
+    t0 = time.perf_counter()
+    data = run_case(case)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "flight.json").write_text(json.dumps(data, indent=2, default=str), encoding="utf-8")
+    if data.get("trim"):
+        tr = data["trim"]
+        print(f"trim: {tr['status']}, residual {tr['residual']:.2g}, V {tr['speed_m_s']:.3f} "
+              f"m/s, gamma {tr['gamma_rad']:.4f} rad, elevator {tr['elevator_rad']:.4f} rad")
+        for m in data["modes"]:
+            if m["group"] in ("longitudinal", "lateral"):
+                print(f"  {m['name']}: period {m['period_s']}, damping {m['damping_ratio']:.3f}"
+                      f", time constant {m['time_constant_s']:.3g} s")
+    if data.get("orbit"):
+        o = data["orbit"]
+        print(f"orbit: {o['status']}, residual {o['residual']:.2g}, T {o['period_s']:.4f} s, "
+              f"voltage {o['voltage_V']:.3f} V; max |multiplier| {data['floquet_max_abs']}")
+    print(f"wrote {out / 'flight.json'}  ({time.perf_counter() - t0:.1f} s)")
+    ok = (data.get("trim") or data.get("orbit") or {}).get("status") == "converged"
+    return 0 if ok else 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -138,6 +138,9 @@ def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int =
         vt = f"(-(vx.f + wy.f*{s}*sin(theta) - wz.f*side*(y_r + {s}*cos(theta))))"
         g.add(fdef, name=f"f{i}", params={"n_up": "n_up", "v_station": vn, "v_t": vt})
         g.signal(f"sf{i}", s)
+        ry, rz = f"side*(y_r + {s}*cos(theta))", f"{s}*sin(theta)"
+        g.output(f"f{i}_xn", f"xn0 + R11*x_w + R12*({ry}) + R13*({rz})")
+        g.output(f"f{i}_yn", f"yn0 + R21*x_w + R22*({ry}) + R23*({rz})")
     dl = f"l/{m_strips}"
     g.signal("strip_width", dl)
     root_terms, force_terms = [], []

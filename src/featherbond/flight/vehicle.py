@@ -265,6 +265,11 @@ class FlyingVehicle:
             out += [(f"tail.gust_{t}", f"tail.{t}") for t in ("h1", "h2", "v")]
         return out
 
+    def feather_gust_inputs(self) -> list[tuple[str, str]]:
+        """``(input, position prefix)`` of every feather's world vertical wind input."""
+        return [(f"wing_{s}.f{i}.gust", f"wing_{s}.f{i}") for s, _ in SIDES
+                for i in range(1, self.feathers_per_wing + 1)]
+
     def atol(self, base: float = 1e-9) -> np.ndarray:
         """Per-state absolute tolerances (PZT charges get ``base * 1e-6``)."""
         tol = np.full(self.system.n_states, base)
@@ -282,7 +287,8 @@ class FlyingVehicle:
         y0 = self.model.output(self.system.x0)
         outs = self.system.outputs
         out: dict[str, SignalInput] = {}
-        for inp, pre in self.strip_gust_inputs():
+        points = self.strip_gust_inputs() + (self.feather_gust_inputs() if feathers else [])
+        for inp, pre in points:
             xs, ys = f"{pre}_xn", f"{pre}_yn"
             y_nom = float(y0[outs.index(ys)])
             def sample(sym: Any, xs: str = xs, ys: str = ys) -> Any:
