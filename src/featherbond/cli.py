@@ -528,11 +528,16 @@ def cmd_fly(args: argparse.Namespace) -> int:
                       strips=args.strips, speed=speed, gust_amplitude=args.gust,
                       gust_length_m=args.gust_length, duration_s=args.t_end,
                       lag=None if args.lag == "none" else args.lag)
+    from .report.fly import write_fly_report
+
     t0 = time.perf_counter()
-    data = run_case(case)
+    series: dict[str, Any] = {}
+    data = run_case(case, series)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "flight.json").write_text(json.dumps(data, indent=2, default=str), encoding="utf-8")
+    index = write_fly_report(data, series, out,
+                             command="featherbond " + " ".join(getattr(args, "argv", [])))
     if data.get("trim"):
         tr = data["trim"]
         print(f"trim: {tr['status']}, residual {tr['residual']:.2g}, V {tr['speed_m_s']:.3f} "
@@ -545,7 +550,7 @@ def cmd_fly(args: argparse.Namespace) -> int:
         o = data["orbit"]
         print(f"orbit: {o['status']}, residual {o['residual']:.2g}, T {o['period_s']:.4f} s, "
               f"voltage {o['voltage_V']:.3f} V; max |multiplier| {data['floquet_max_abs']}")
-    print(f"wrote {out / 'flight.json'}  ({time.perf_counter() - t0:.1f} s)")
+    print(f"wrote {out / 'flight.json'} and {index}  ({time.perf_counter() - t0:.1f} s)")
     ok = (data.get("trim") or data.get("orbit") or {}).get("status") == "converged"
     return 0 if ok else 1
 

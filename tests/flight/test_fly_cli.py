@@ -27,6 +27,21 @@ def test_fly_glide_writes_flight_json_with_trim_modes_and_gust(tmp_path):
         assert g[tag]["deviation_z_m"] > 0 and g[tag]["load_factor_peak"] > 1.0
         assert g[tag]["root_moment_peak_Nm"] > 0
     assert "mitigation" in g
+    html = (tmp_path / "index.html").read_text()
+    assert "Gliding trim" in html and "Modes at the trim" in html and "Gust response" in html
+    assert (tmp_path / "gust_dz.png").exists() and (tmp_path / "gust_dz.csv").exists()
+
+
+def test_fly_flap_writes_the_orbit_and_its_multipliers(tmp_path):
+    rc = main(["fly", "--out", str(tmp_path), "--mode", "flap", "--feathers-per-wing", "0",
+               "--strips", "2", "--gust", "0", "--lag", "none"])
+    assert rc == 0
+    d = json.loads((tmp_path / "flight.json").read_text())
+    assert d["orbit"]["status"] == "converged" and d["orbit"]["residual"] < 1e-8
+    assert len(d["floquet_multipliers"]) > 0 and d["floquet_max_abs"] > 0
+    assert d["gust"] is None
+    assert (tmp_path / "orbit_u.png").exists()
+    assert "Floquet multipliers" in (tmp_path / "index.html").read_text()
 
 
 def test_fly_below_the_stall_speed_reports_the_failed_trim(tmp_path, capsys):

@@ -78,7 +78,7 @@ def _peaks(fv: FlyingVehicle, r: Any, base: Any) -> dict[str, float]:
 
 
 def gust_response(fv: FlyingVehicle, x0: np.ndarray, u: dict[str, float],
-                  case: FlightCase) -> dict[str, Any]:
+                  case: FlightCase, series: dict[str, Any] | None = None) -> dict[str, Any]:
     """Peaks of the gust response with the vents acting and held shut, and the GMS
     mitigation of each (see the module docstring)."""
     gust = OneMinusCosineGust(case.gust_amplitude, case.gust_length_m, case.speed,
@@ -95,6 +95,10 @@ def gust_response(fv: FlyingVehicle, x0: np.ndarray, u: dict[str, float],
             out[tag] = {"status": f"failed: {r.message or base.message}"}
             continue
         out[tag] = {"status": "ok", **_peaks(fv, r, base)}
+        if series is not None:
+            series["gust_t"] = r.t
+            series[f"dz_{tag}"] = r["cm_z"] - base["cm_z"]
+            series[f"load_factor_{tag}"] = r["load_factor"]
     if out["with_gms"].get("status") == "ok" and out["without_gms"].get("status") == "ok":
         out["mitigation"] = {k: (1.0 - out["with_gms"][k] / out["without_gms"][k]
                                  if out["without_gms"][k] > 1e-9 else None)
@@ -102,8 +106,10 @@ def gust_response(fv: FlyingVehicle, x0: np.ndarray, u: dict[str, float],
     return out
 
 
-def run_case(case: FlightCase) -> dict[str, Any]:
-    """The ``flight.json`` dictionary of one case."""
+def run_case(case: FlightCase, series: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The ``flight.json`` dictionary of one case; ``series`` (a dict), when given,
+    receives the time series a report plots (the orbit's forward velocity, the gust
+    responses)."""
     data: dict[str, Any] = {"case": {k: getattr(case, k) for k in case.__dataclass_fields__}}
     if case.mode == "glide":
         fv = FlyingVehicle.build(feathers_per_wing=case.feathers_per_wing, strips=case.strips,
@@ -135,8 +141,10 @@ def run_case(case: FlightCase) -> dict[str, Any]:
         x0, u = orb.x0, {"tail.elevator": orb.elevator_rad, "motor_l.V": orb.voltage_V,
                          "motor_r.V": orb.voltage_V}
         ok = orb.converged
+        if series is not None:
+            series["orbit_t"], series["orbit_u"] = orb.t, orb.forward_velocity
     if case.gust_amplitude != 0 and ok:
-        data["gust"] = gust_response(fv, x0, u, case)
+        data["gust"] = gust_response(fv, x0, u, case, series)
     else:
         data["gust"] = None if case.gust_amplitude == 0 else {
             "status": "not run: no trim or orbit to start from"}
