@@ -195,3 +195,27 @@ def test_lifting_line_slope_rejects_a_nonphysical_aspect_ratio():
     with pytest.raises(ParameterError):
         lifting_line_slope(0.0)
     assert lifting_line_slope(1e9) == pytest.approx(2 * math.pi, rel=1e-6)
+
+
+#: AeroSandbox's vortex-lattice method on the same planform (2.2 m x 0.28 m, flat, full
+#: span), printed by tests/flight/vlm_reference.py (not a dependency: see there)
+VLM_CL_ALPHA = 4.5996
+VLM_ROLL_DAMPING = 2.3804
+
+
+def test_lift_slope_is_within_15_percent_of_the_vortex_lattice(params):
+    """The strips' lifting-line slope (5.01 per rad) against the VLM's 4.60: +9 %."""
+    a = lifting_line_slope(params["wing.span"] / params["wing.chord"])
+    assert abs(a / VLM_CL_ALPHA - 1) < 0.15
+
+
+def test_strip_roll_damping_exceeds_the_vortex_lattice_as_strip_theory_does(wings_only):
+    """Known limit, kept visible: with the symmetric lifting-line slope on every strip the
+    roll damping (3.81 N m s/rad) is 60 % above the VLM's 2.38, because a rolling
+    (antisymmetric) load has a stronger induced downwash (flight-reference.md). The
+    issue's 15 % criterion is NOT met; this test fails once a correction brings it in."""
+    v, dp = 5.0, 0.05
+    mx = [_out(wings_only, state_at(wings_only, (v, 0.0, 0.0), (p, 0.0, 0.0)), "aero_Mx")
+          for p in (-dp, dp)]
+    lp = -(mx[1] - mx[0]) / (2 * dp)
+    assert lp / VLM_ROLL_DAMPING > 1.15
