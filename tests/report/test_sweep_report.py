@@ -14,7 +14,8 @@ from pagefacts import page_facts, table_rows
 from featherbond.report.sweep import metric_table, plot_metric, unit_of, write_sweep_report
 from featherbond.studies.analysis import best_feathers
 
-BEFORE = json.loads((Path(__file__).parent / "data" / "before_kit.json").read_text("utf-8"))
+BEFORE = json.loads((Path(__file__).parent / "data" / "sweep_before_kit.json")
+                    .read_text("utf-8"))
 PARAMS = ["feathers_per_wing", "gust_amplitude"]
 METRICS = ["mitigation_pct", "gms_energy_J"]
 
