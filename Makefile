@@ -8,7 +8,7 @@ export OMP_NUM_THREADS ?= 1
 export OPENBLAS_NUM_THREADS ?= 1
 export MPLBACKEND ?= Agg
 
-.PHONY: setup reproduce test lint bench clean
+.PHONY: setup reproduce test lint bench clean dist installed docs docs-clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,5 +32,35 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
+# The wheel and the sdist in dist/, checked (twine, check-wheel-contents, and every file of
+# src/featherbond in both); `make installed` then runs the installed-package smoke test.
+$(VENV)/.dist: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[dev,dist]'
+	touch $@
+
+dist: $(VENV)/.dist
+	rm -rf dist
+	mkdir -p build
+	$(BIN)/python -m build --outdir dist . > build/dist.log 2>&1 || (cat build/dist.log; exit 1)
+	$(BIN)/twine check --strict dist/*
+	$(BIN)/check-wheel-contents dist/*.whl
+	$(BIN)/python .ci/check_dist.py dist
+
+installed: dist
+	bash .ci/installed.sh $(PYTHON) dist
+
+# The documentation site in docs/_build/html (open docs/_build/html/index.html); warnings
+# are errors. The gallery's examples run while it builds.
+$(VENV)/.docs: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[dev,docs]'
+	touch $@
+
+docs: $(VENV)/.docs
+	$(BIN)/sphinx-build -W --keep-going -n -q -b html docs docs/_build/html
+	$(BIN)/python docs/check_site.py docs/_build/html
+
+docs-clean:
+	rm -rf docs/_build docs/gallery docs/api/generated
+
 clean:
-	rm -rf $(VENV) results build *.egg-info src/*.egg-info
+	rm -rf $(VENV) results build dist *.egg-info src/*.egg-info docs/_build docs/gallery docs/api/generated
