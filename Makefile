@@ -25,7 +25,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks examples docs/build_docs.py
+	$(BIN)/ruff check src tests benchmarks examples docs/build_docs.py docs/conf.py docs/check_site.py .ci
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 
@@ -56,11 +56,11 @@ $(VENV)/.docs: $(STAMP)
 	touch $@
 
 docs: $(VENV)/.docs
-	$(BIN)/sphinx-build -W --keep-going -n -q -b html docs docs/_build/html
+	$(BIN)/sphinx-build -E -W --keep-going -n -q -b html docs docs/_build/html
 	$(BIN)/python docs/check_site.py docs/_build/html
 
 docs-clean:
-	rm -rf docs/_build docs/gallery docs/api/generated
+	rm -rf docs/_build docs/gallery docs/api
 
 clean:
-	rm -rf $(VENV) results build dist *.egg-info src/*.egg-info docs/_build docs/gallery docs/api/generated
+	rm -rf $(VENV) results build dist *.egg-info src/*.egg-info docs/_build docs/gallery docs/api

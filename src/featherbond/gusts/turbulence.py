@@ -476,7 +476,7 @@ class _SampledTurbulence(Gust):
 
     @property
     def times(self) -> FloatArray:
-        """Sample times, s (read-only), ``t_start + k dt`` for ``k = 0 .. n_samples - 1``."""
+        """Sample times, s (read-only), ``t_start + k dt`` for ``0 <= k < n_samples``."""
         return self._times
 
     @property
