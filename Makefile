@@ -39,7 +39,7 @@ $(VENV)/.dist: $(STAMP)
 	touch $@
 
 dist: $(VENV)/.dist
-	rm -rf dist
+	rm -rf dist build src/*.egg-info  # a stale egg-info would carry old files over
 	mkdir -p build
 	$(BIN)/python -m build --outdir dist . > build/dist.log 2>&1 || (cat build/dist.log; exit 1)
 	$(BIN)/twine check --strict dist/*
