@@ -19,6 +19,15 @@ sys.path.insert(0, str(HERE))
 
 import featherbond  # noqa: E402
 
+try:  # the extensions below: the `docs` extra
+    import myst_parser  # noqa: F401
+    import numpydoc  # noqa: F401
+    import pydata_sphinx_theme  # noqa: F401
+    import sphinx_gallery  # noqa: F401
+except ImportError as exc:
+    raise ImportError(f"building the docs needs the 'docs' extra ({exc.name} is missing): "
+                      "pip install -e '.[docs]', or run make docs") from None
+
 # ---------------------------------------------------------------------------------------
 # The API reference: one page per package, listing every name of its ``__all__``. A new
 # package (flight, control, fmi) gets its page by adding one line here.
