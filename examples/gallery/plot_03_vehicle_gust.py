@@ -5,7 +5,8 @@ The vehicle under a gust, with and without the GMS
 The whole vehicle (:meth:`featherbond.uav.Vehicle.build`: body, motors, mechanisms,
 wings and 8 covert feathers per wing) for 1 s under a 25 m/s 1-cosine gust on the
 right wing, beside the same vehicle without feathers (``feathers_per_wing=0``). The
-gust inputs come from :meth:`~featherbond.uav.Vehicle.gust_inputs`.
+gust inputs come from :meth:`~featherbond.uav.Vehicle.gust_inputs`. Both start from
+rest, so the start-up of the flapping is in the curves too.
 """
 
 import matplotlib.pyplot as plt

@@ -23,7 +23,9 @@ import importlib
 import pkgutil
 import shlex
 import shutil
+import sys
 import tomllib
+import types
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -112,7 +114,10 @@ def test_python_block_runs(block: Block, tmp_path: Path,
                            monkeypatch: pytest.MonkeyPatch) -> None:
     folder = _folder(tmp_path, monkeypatch)
     rel = block.document.relative_to(ROOT).as_posix()
-    namespace: dict[str, Any] = {"__name__": "__docs__"}
+    # a real module, so that classes defined in a block (dataclasses) find their module
+    module = types.ModuleType("featherbond_docs_block")
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    namespace = module.__dict__
     namespace.update(CONTEXT[rel](folder) if rel in CONTEXT else {})
     before = [b for b in blocks(block.document) if b.lang == "python" and b.line < block.line]
     for b in [*before, block]:

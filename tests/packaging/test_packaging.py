@@ -49,6 +49,8 @@ def test_the_package_data_check_rejects_a_file_outside_the_patterns() -> None:
     path = SRC / "featherbond" / "uav" / "tables" / "x.csv"  # need not exist
     assert not _matches(path, _package_data_patterns())
     assert _matches(SRC / "featherbond" / "uav" / "data" / "x.csv", _package_data_patterns())
+    assert _matches(SRC / "featherbond" / "report" / "templates" / "base.html",
+                    _package_data_patterns())
 
 
 def test_python_m_featherbond_is_the_command_line() -> None:
