@@ -147,3 +147,56 @@ def _write_api_pages() -> None:
 
 
 _write_api_pages()
+
+
+# A docstring may name an object by the module that defines it
+# (``featherbond.uav.motor.motor``, ``featherbond.bondgraph.simulate.SimulationResult``);
+# its page is under the public name (``featherbond.uav.motor``). Such a reference is sent
+# to that page; a reference to an object that is not public stays a warning.
+def _public_objects() -> dict[int, str]:
+    out: dict[int, str] = {}
+    for package, _ in API_PACKAGES:
+        mod = importlib.import_module(package)
+        for name in getattr(mod, "__all__", []):
+            obj = getattr(mod, name)
+            if callable(obj):  # functions and classes: one object, one identity
+                out.setdefault(id(obj), f"{package}.{name}")
+    return out
+
+
+def _public_name(target: str) -> str | None:
+    parts = target.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+        break
+    else:
+        return None
+    chain = []
+    for attr in parts[i:]:
+        obj = getattr(obj, attr, None)
+        if obj is None:
+            return None
+        chain.append(obj)
+    public = _public_objects()
+    for k in range(len(chain) - 1, -1, -1):  # the deepest object that is public
+        if id(chain[k]) in public:
+            return ".".join([public[id(chain[k])], *parts[i + k + 1:]])
+    return None
+
+
+def _resolve_by_public_name(app, env, node, contnode):  # noqa: ANN001, ANN202
+    if node.get("refdomain") != "py":
+        return None
+    target = node.get("reftarget", "")
+    public = _public_name(target) if target.startswith("featherbond.") else None
+    if public is None or public == target:
+        return None
+    return env.get_domain("py").resolve_xref(env, node["refdoc"], app.builder,
+                                             node["reftype"], public, node, contnode)
+
+
+def setup(app):  # noqa: ANN001, ANN201
+    app.connect("missing-reference", _resolve_by_public_name)
