@@ -17,7 +17,9 @@ ver=$("$PY" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
 t0=$(date +%s)
 "$PY" -m venv "$TMP/venv"
 V="$TMP/venv/bin"
-"$V/python" -m pip install --quiet "$WHEEL" > "$TMP/pip.log" 2>&1 \
+# a current pip resolves the dependencies faster than the one venv bundles
+"$V/python" -m pip install --quiet --upgrade pip > "$TMP/pip.log" 2>&1 || true
+"$V/python" -m pip install --quiet "$WHEEL" >> "$TMP/pip.log" 2>&1 \
   || { grep -v "is ignored" "$TMP/pip.log"; echo "installed ($ver): pip could not install the wheel"; exit 1; }
 "$V/python" -c 'import featherbond' # the install worked
 SITE=$("$V/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
