@@ -3,14 +3,16 @@
 ::
 
     featherbond reproduce [--out DIR] [--feathers-per-wing N] [--only fig12 fig14 ...]
-                          [--set section.name=value ...] [--quick]
+                          [--set section.name=value ...] [--quick] [--single-file]
     featherbond simulate  [--feathers-per-wing N] [--t-end T] [--gust 25] [--out FILE.csv]
     featherbond linearize [--feathers-per-wing N] --out ss.npz [--mat ss.mat]
                           [--inputs NAME ...] [--outputs NAME ...]
     featherbond draw      SUBSYSTEM --out FILE.svg
-    featherbond sweep     SPEC.toml [--scheduler ADDRESS] [--out DIR]
+    featherbond sweep     SPEC.toml [--scheduler ADDRESS] [--out DIR] [--single-file]
     featherbond model     MODEL.toml [--equations] [--latex] [--t-end T] [--csv F]
                           [--linearize F.npz] [--draw F.svg] [--set NAME=VALUE ...]
+    featherbond fmu       MODEL --out NAME.fmu [--kind me|cs] [--fmi 3|2]
+                          (MODEL: a model file .toml, or vehicle, feather, motor, wing, body)
 
 Errors of the library (:class:`featherbond.bondgraph.errors.BondGraphError` and its
 subclasses, and study-file errors) are printed as one line on stderr, exit code 2.
@@ -131,7 +133,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
     command = "featherbond " + " ".join(args.argv) if getattr(args, "argv", None) else ""
     out = reproduce(setup, args.out, only=args.only, progress=_progress(args), log=log,
-                    command=command)
+                    command=command, single_file=args.single_file)
     print(_headline_text(out.headline))
     for note in out.results.notes():
         print(f"incomplete: {note}")
@@ -142,19 +144,24 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .bondgraph import simulate
     from .studies.paper import PaperSetup
     from .uav import Vehicle
 
     p = _params_from(args)
-    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing)
+    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing, gravity=args.gravity)
     setup = PaperSetup(gust_amplitude=args.gust, gust_length_m=args.gust_length,
-                       gust_t_start=args.gust_start, duration=args.t_end)
-    inputs = v.gust_inputs(setup.gust(p), side=args.side) if args.gust else None
-    r = v.simulate(args.t_end, inputs=inputs, n_out=args.n_out)
+                       gust_t_start=args.gust_start, duration=args.t_end, gust_side=args.side,
+                       gust_front=args.front, gust_sweep_deg=args.sweep)
+    inputs = v.field_inputs(setup.field(p)) if args.gust else None
+    x0 = v.steady_flapping(t_warm=args.warm_up) if args.warm_up > 0 else None
+    r = simulate(v.model, (0.0, args.t_end), x0=x0, inputs=inputs, n_out=args.n_out,
+                 atol=v.atol())
     state = {0: "ok", -1: "solver failure", 1: "diverged"}.get(r.status, str(r.status))
     print(f"{v.system.n_states} states, {args.feathers_per_wing} feathers per wing, "
-          f"{args.t_end:g} s: {state} ({r.message}) in {r.wall_time:.2f} s")
-    for name in ("body.z", "body.roll", f"wing_{args.side}.load"):
+          f"gravity {args.gravity}, {args.t_end:g} s: {state} ({r.message}) in "
+          f"{r.wall_time:.2f} s")
+    for name in ("cm_z", "body.roll", f"wing_{args.side}.load"):
         y = np.asarray(r[name])
         print(f"  peak |{name}| = {float(np.max(np.abs(y))):.4g}")
     if args.out:
@@ -168,10 +175,17 @@ def cmd_linearize(args: argparse.Namespace) -> int:
     from .uav import Vehicle
 
     p = _params_from(args)
-    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing)
+    v = Vehicle.build(p, feathers_per_wing=args.feathers_per_wing, gravity=args.gravity)
     inputs = args.inputs or v.controllable_inputs
     outputs = args.outputs or v.conjugate_outputs
-    lin = v.linearize(inputs=inputs, outputs=outputs)
+    if args.at is not None:
+        from .bondgraph import linearize
+
+        lin = linearize(v.model, inputs=inputs, outputs=outputs, at=args.at,
+                        simulate_options={"atol": v.atol()})
+        print(f"linearized at t = {args.at:g} s of a run from the initial state")
+    else:
+        lin = v.linearize(inputs=inputs, outputs=outputs)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     lin.save_npz(str(args.out))
     if args.mat:
@@ -248,6 +262,46 @@ def cmd_model(args: argparse.Namespace) -> int:
     return code
 
 
+FMU_BUILTINS = ("vehicle", "feather", "motor", "wing", "body")
+
+
+def cmd_fmu(args: argparse.Namespace) -> int:
+    from .bondgraph import compile_model, derive, load_model
+    from .fmi import export_fmu
+
+    nominals = None
+    if args.model in FMU_BUILTINS:
+        from .uav import Vehicle
+        from .uav.harness import body_harness, feather_harness, motor_harness, wing_harness
+
+        p = _params_from(args)
+        n = args.feathers_per_wing
+        if args.model == "vehicle":
+            v = Vehicle.build(p, feathers_per_wing=n)
+            model, nominals = v.model, v.atol(1.0)  # PZT charges get nominal 1e-6
+        else:
+            graphs = {"feather": lambda: feather_harness(p, max(n, 1)),
+                      "motor": lambda: motor_harness(p),
+                      "wing": lambda: wing_harness(p, n), "body": lambda: body_harness(p)}
+            model = compile_model(derive(graphs[args.model]()))
+    elif args.model.endswith(".toml"):
+        from .uav.params import parse_assignments
+
+        model = compile_model(derive(load_model(args.model)),
+                              parse_assignments(args.set) if args.set else None)
+    else:
+        raise CLIError(f"MODEL {args.model!r} is neither a model file (.toml) nor a built-in "
+                       f"({', '.join(FMU_BUILTINS)})")
+    info = export_fmu(model, args.out, kind=args.kind, fmi_version=args.fmi,
+                      nominals=nominals)
+    kind = "model exchange" if info.kind == "me" else "co-simulation"
+    print(f"wrote {info.path}: FMI {info.fmi_version}.0 {kind}, {info.n_states} states, "
+          f"{info.n_inputs} inputs, {info.n_outputs} outputs, {info.n_parameters} parameters "
+          f"(generated {info.timings['generate']:.1f} s, compiled "
+          f"{info.timings['compile']:.1f} s)")
+    return 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     try:
         from .studies.runner import run_study
@@ -266,7 +320,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     df = collect(out, study, write=False)
     if len(df):
-        page = write_sweep_report(df, out, study.param_names, list(study.metrics), study.name)
+        command = "featherbond " + " ".join(args.argv) if getattr(args, "argv", None) else ""
+        page = write_sweep_report(df, out, study.param_names, list(study.metrics), study.name,
+                                  command=command, single_file=args.single_file,
+                                  timings={"run": summary.run_s, "total": summary.wall_s})
         print(f"report: {page}")
     return 0
 
@@ -313,12 +370,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="short configuration for tests: 1.5 s, two sensitivity entries")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.add_argument("--quiet", "-q", action="store_true", help="no stage log on stderr")
+    r.add_argument("--single-file", action="store_true",
+                   help="inline the figures and data files into index.html (data URIs), so "
+                        "the page can be sent on its own")
     r.set_defaults(func=cmd_reproduce)
 
     s = sub.add_parser("simulate", help="simulate the vehicle under a 1-cosine gust",
-                       description="Simulate the vehicle under a 1-cosine gust on one wing "
-                                   "and print peak values; optionally write every signal "
-                                   "as CSV.")
+                       description="Simulate the vehicle, from steady flapping, under a "
+                                   "vertical 1-cosine gust field and print peak values; "
+                                   "optionally write every signal as CSV.")
     vehicle_opts(s)
     s.add_argument("--t-end", type=float, default=3.0, metavar="T",
                    help="end time, s (default %(default)s)")
@@ -329,18 +389,33 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--gust-start", type=float, default=0.5, metavar="T0",
                    help="gust onset, s (default %(default)s)")
     s.add_argument("--side", choices=("l", "r"), default="r",
-                   help="wing the gust hits (default %(default)s)")
+                   help="wing the gust reaches first (default %(default)s)")
+    s.add_argument("--front", choices=("swept", "side"), default="swept",
+                   help="'swept': the gust over the whole span, its front swept so it "
+                        "reaches --side first; 'side': only that side of the vehicle "
+                        "(default %(default)s)")
+    s.add_argument("--sweep", type=float, default=45.0, metavar="DEG",
+                   help="sweep of the swept front, deg (0: both wings at once; default "
+                        "%(default)s)")
+    s.add_argument("--gravity", choices=("balanced", "world"), default="balanced",
+                   help="'balanced': the paper's mean lift balances the weight; 'world': "
+                        "gravity on every mass, no lift (default %(default)s)")
+    s.add_argument("--warm-up", type=float, default=16.0, metavar="T",
+                   help="start from steady flapping reached after T s from rest (0: from "
+                        "rest; default %(default)s)")
     s.add_argument("--n-out", type=int, default=601, help="output points (default %(default)s)")
     s.add_argument("--out", "-o", type=Path, default=None, metavar="FILE.csv",
                    help="write every state, output and input as CSV")
     s.set_defaults(func=cmd_simulate)
 
-    lz = sub.add_parser("linearize", help="linearize at the initial state; write A, B, C, D",
-                        description="Linearize the vehicle at its initial state and nominal "
-                                    "inputs; write A, B, C, D and the state, input and "
-                                    "output names (npz, optionally MATLAB .mat). Default: "
-                                    "the controllable inputs and their conjugate outputs "
-                                    "(the paper's B and C).")
+    lz = sub.add_parser("linearize", help="linearize the vehicle; write A, B, C, D",
+                        description="Linearize the vehicle at its initial state (or, with "
+                                    "--at T, at the state a run from it reaches at T, as "
+                                    "20-SIM linearizes at the current simulation state) and "
+                                    "nominal inputs; write A, B, C, D and the state, input "
+                                    "and output names (npz, optionally MATLAB .mat). "
+                                    "Default: the controllable inputs and their conjugate "
+                                    "outputs (the paper's B and C).")
     vehicle_opts(lz)
     lz.add_argument("--out", "-o", type=Path, required=True, metavar="SS.npz",
                     help="output .npz file")
@@ -350,6 +425,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="input names (default: the controllable inputs)")
     lz.add_argument("--outputs", nargs="+", metavar="NAME", default=None,
                     help="output names (default: the conjugate outputs)")
+    lz.add_argument("--at", type=float, default=None, metavar="T",
+                    help="linearize at time T of a run from the initial state")
+    lz.add_argument("--gravity", choices=("balanced", "world"), default="world",
+                    help="gravity on every mass ('world', default) or balanced by the mean "
+                         "lift")
     lz.set_defaults(func=cmd_linearize)
 
     d = sub.add_parser("draw", help="draw a subsystem's bond graph as SVG (needs Graphviz)",
@@ -383,6 +463,23 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override a parameter of the derived model (repeatable)")
     mo.set_defaults(func=cmd_model)
 
+    fm = sub.add_parser("fmu", help="export a model as an FMU (FMI 3.0 or 2.0)",
+                        description="Export a model file or a built-in subsystem as an FMU "
+                                    "(model exchange or co-simulation) for FMPy, Modelica "
+                                    "tools, Simulink or 20-SIM (see docs/fmi.md). Needs a C "
+                                    "compiler. --set overrides a vehicle-file value for the "
+                                    "built-ins, a model parameter for a .toml file.")
+    fm.add_argument("model", metavar="MODEL",
+                    help=f"a model file (.toml) or a built-in: {', '.join(FMU_BUILTINS)}")
+    vehicle_opts(fm)
+    fm.add_argument("--out", "-o", type=Path, required=True, metavar="NAME.fmu",
+                    help="the FMU to write")
+    fm.add_argument("--kind", choices=("me", "cs"), default="me",
+                    help="me: model exchange, cs: co-simulation (default %(default)s)")
+    fm.add_argument("--fmi", type=int, choices=(3, 2), default=3,
+                    help="FMI version (default %(default)s)")
+    fm.set_defaults(func=cmd_fmu)
+
     w = sub.add_parser("sweep", help="run (or resume) a parameter study on Dask",
                        description="Run or resume a parameter study file (see docs/studies.md).")
     w.add_argument("spec", type=Path, metavar="SPEC.toml", help="study file")
@@ -395,6 +492,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="workers of the local cluster")
     w.add_argument("--retry-failed", action="store_true", help="rerun the failed cases too")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("--single-file", action="store_true",
+                   help="inline the figures and data files into report.html (data URIs)")
     w.set_defaults(func=cmd_sweep)
     return ap
 

@@ -46,7 +46,7 @@ def test_linearize_writes_npz_with_matching_shapes_and_names(tmp_path, capsys) -
     assert main(["linearize", "--feathers-per-wing", "1", "--out", str(out),
                  "--mat", str(mat)]) == 0
     d = np.load(out, allow_pickle=False)
-    n = 18 + 2 * 8
+    n = 17 + 2 * 8
     assert d["A"].shape == (n, n)
     assert d["B"].shape == (n, 2 + 4)
     assert d["C"].shape == (2 + 4, n)
@@ -92,14 +92,23 @@ def test_installed_script_prints_no_traceback_on_a_library_error() -> None:
 
 def test_simulate_writes_a_csv_of_every_signal(tmp_path, capsys) -> None:
     out = tmp_path / "run.csv"
-    assert main(["simulate", "-n", "1", "--t-end", "0.3", "--n-out", "31",
+    assert main(["simulate", "-n", "1", "--t-end", "0.3", "--n-out", "31", "--warm-up", "0",
                  "--out", str(out)]) == 0
     lines = out.read_text(encoding="utf-8").splitlines()
     assert lines[0].startswith("# status=0")
     header = lines[1].split(",")
-    assert header[0] == "t" and "body.z" in header and "wing_r.f1.coil_current" in header
+    assert header[0] == "t" and "cm_z" in header and "wing_r.f1.coil_current" in header
+    assert "wing_r.gust" in header  # the gust field as the wing met it
     assert len(lines) == 2 + 31
-    assert "peak |body.z|" in capsys.readouterr().out
+    assert "peak |cm_z|" in capsys.readouterr().out
+
+
+def test_linearize_at_a_time_of_a_run(tmp_path, capsys) -> None:
+    out = tmp_path / "ss.npz"
+    assert main(["linearize", "-n", "0", "--at", "0.5", "--out", str(out)]) == 0
+    assert "t = 0.5" in capsys.readouterr().out
+    d = np.load(out, allow_pickle=False)
+    assert d["A"].shape == (17, 17)
 
 
 def test_reproduce_from_the_cli_writes_the_report(tmp_path, capsys) -> None:
@@ -117,6 +126,31 @@ def test_reproduce_from_the_cli_writes_the_report(tmp_path, capsys) -> None:
         assert (out / f"{stem}.png").is_file() and (out / f"{stem}.svg").is_file()
     printed = capsys.readouterr().out
     assert "mitigation (%)" in printed and "report:" in printed
+
+
+def test_reproduce_single_file_inlines_the_figures_into_index_html(tmp_path) -> None:
+    out = tmp_path / "paper"
+    code = main(["reproduce", "--quick", "--out", str(out), "--only", "fig14",
+                 "--single-file", "--no-progress", "--quiet"])
+    assert code == 0
+    text = (out / "index.html").read_text(encoding="utf-8")
+    assert text.count('<img src="data:image/png;base64,') == 1
+    assert 'src="fig14.png"' not in text and 'href="headline.json"' not in text
+    assert "featherbond reproduce --quick" in text  # the command, in the header
+
+
+def test_a_failing_template_is_a_one_line_error_naming_it(tmp_path, capsys,
+                                                         monkeypatch) -> None:
+    import featherbond.report.html as page
+
+    monkeypatch.setattr(page, "TEMPLATE", "no_such_page.html")
+    out = tmp_path / "paper"
+    code = main(["reproduce", "--quick", "--out", str(out), "--only", "fig14",
+                 "--no-progress", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "no_such_page.html" in err
+    assert not (out / "index.html").exists()
 
 
 def test_reproduce_rejects_a_tuple_setting_from_the_cli(tmp_path, capsys) -> None:
@@ -153,7 +187,9 @@ def test_sweep_runs_a_study_serially(tmp_path, capsys) -> None:
     assert main(["sweep", str(spec), "--scheduler", "serial", "--out", str(out),
                  "--no-progress"]) == 0
     assert (out / "results.parquet").is_file()
-    assert "results:" in capsys.readouterr().out
+    assert (out / "report.html").is_file() and (out / "peak.svg").is_file()
+    printed = capsys.readouterr().out
+    assert "results:" in printed and "report:" in printed
 
 
 def test_sweep_with_a_bad_spec_is_a_one_line_error(tmp_path, capsys) -> None:
