@@ -36,6 +36,7 @@ API_PACKAGES = [
     ("featherbond.gusts", "gusts and turbulence"),
     ("featherbond.uav", "the vehicle library"),
     ("featherbond.studies", "experiments, the paper's scenarios, sweeps"),
+    ("featherbond.fmi", "FMU export (FMI 3.0 and 2.0)"),
 ]
 
 project = "featherbond"

@@ -41,14 +41,10 @@ from featherbond.studies import parse_study
 
 from ._blocks import ROOT, Block, all_blocks, blocks, commands
 
-# The one block known to fail, by document and a line of its code, and why. Remove the
-# entry when the fix lands.
-XFAIL = {
-    ("README.md", "lin.to_control()"):
-        "lin.to_control() of a model without inputs raises ControlDimension (D of shape "
-        "(0, 0), expected (1, 0)) until the engine's to_control() fix for models without "
-        "inputs or outputs lands (issue 14, src/featherbond/bondgraph/linearize.py)",
-}
+# Blocks known to fail, by document and a line of their code, and why; remove an entry
+# when its fix lands. (The README's lin.to_control() of a model without inputs was one,
+# until the engine's fix.)
+XFAIL: dict[tuple[str, str], str] = {}
 DOCTEST_XFAIL = {
     "featherbond.bondgraph.graph.BondGraph": "the example uses Se, Zero, R, C without "
         "importing them, and connect() prints the Bond it returns where the example "
@@ -75,7 +71,27 @@ def _studies(folder: Path) -> dict[str, Any]:
     return {}
 
 
+def _fmi(folder: Path) -> dict[str, Any]:
+    from featherbond.fmi import export_fmu, find_compiler
+
+    if find_compiler() is None:
+        pytest.skip("no C compiler for the FMU export (cc, gcc or clang)")
+    import featherbond.bondgraph as fb
+    from featherbond.bondgraph import examples
+
+    # the prose's `model` (the RLC circuit) and its "rl.fmu": an RL circuit driven by V
+    rl = fb.BondGraph("rl")
+    for element in (fb.MSe("V", input="V"), fb.One("J"), fb.R("R", 1.0), fb.I("L", 0.1)):
+        rl.add(element)
+    for a, b in (("V", "J"), ("J", "R"), ("J", "L")):
+        rl.connect(a, b)
+    rl.output("i", "L.f")
+    export_fmu(fb.compile_model(fb.derive(rl)), folder / "rl.fmu")
+    return {"model": fb.compile_model(fb.derive(examples.rlc_series()))}
+
+
 CONTEXT: dict[str, Callable[[Path], dict[str, Any]]] = {
+    "docs/fmi.md": _fmi,
     "docs/drawing.md": _drawing,
     "docs/model-files.md": _model_files,
     "docs/studies.md": _studies,

@@ -53,7 +53,7 @@ KNOWN: dict[str, set[str]] = {
     "featherbond.bondgraph.elements.Se": {"PR01"},
     "featherbond.bondgraph.elements.Sf": {"PR01"},
     "featherbond.bondgraph.elements.Zero": {"PR01"},
-    "featherbond.bondgraph.elements.make_element": {"PR01", "RA01", "RT01"},
+    "featherbond.bondgraph.elements.make_element": {"PR01", "RT01"},
     "featherbond.bondgraph.graph.flatten": {"RA01", "RT01"},
     "featherbond.bondgraph.causality.Causality": {"PR01"},
     "featherbond.bondgraph.causality.assign_causality": {"PR01", "RA01"},
@@ -73,13 +73,12 @@ KNOWN: dict[str, set[str]] = {
     "featherbond.bondgraph.compile.CompiledModel": {"PR01"},
     "featherbond.bondgraph.compile.compile_model": {"RT01"},
     "featherbond.bondgraph.linearize.LinearModel": {"PR01"},
-    "featherbond.bondgraph.linearize.linearize": {"PR01", "RT01"},
     "featherbond.bondgraph.linearize.finite_difference_jacobians": {"PR01", "RT01"},
     "featherbond.bondgraph.simulate.EnergyAudit": {"PR01"},
     "featherbond.bondgraph.simulate.SimulationResult": {"PR01"},
     "featherbond.bondgraph.simulate.energy_audit": {"PR01", "RT01"},
     "featherbond.bondgraph.simulate.register_solver": {"RT01"},
-    "featherbond.bondgraph.simulate.simulate": {"PR01", "RA01"},
+    "featherbond.bondgraph.simulate.simulate": {"PR01"},
     "featherbond.bondgraph.draw.DrawingError": {"PR01"},
     "featherbond.bondgraph.draw.dot_available": {"RT01"},
     "featherbond.bondgraph.draw.draw_svg": {"PR01", "RT01"},
@@ -87,14 +86,15 @@ KNOWN: dict[str, set[str]] = {
     "featherbond.bondgraph.io.dump_model": {"PR01", "RT01"},
     "featherbond.bondgraph.io.load_model": {"RA01"},
     "featherbond.bondgraph.io.save_model": {"PR01", "RT01"},
+    "featherbond.bondgraph.io.loads": {"RT01"},
     "featherbond.gusts.errors.GustError": {"PR01"},
     "featherbond.gusts.turbulence.LowAltitudeParameters": {"PR01"},
     "featherbond.uav.body.body": {"PR01", "RT01"},
     "featherbond.uav.feather.feather": {"PR01", "RT01"},
     "featherbond.uav.feather.feather_coefficients": {"PR01", "RT01"},
     "featherbond.uav.mechanism.mechanism": {"PR01", "RA01", "RT01"},
-    "featherbond.uav.motor.motor": {"PR01", "RT01"},
-    "featherbond.uav.wing.wing": {"PR01", "RT01"},
+    "featherbond.uav.motor.motor": {"PR01", "RA01", "RT01"},
+    "featherbond.uav.wing.wing": {"PR01", "RA01", "RT01"},
     "featherbond.uav.params.VehicleParameter": {"PR01"},
     "featherbond.uav.params.VehicleParameters": {"PR01"},
     "featherbond.uav.vehicle.Vehicle": {"PR01"},
@@ -105,6 +105,13 @@ KNOWN: dict[str, set[str]] = {
     "featherbond.studies.store.failed_ids": {"PR01", "RT01"},
     "featherbond.studies.store.iter_records": {"PR01"},
     "featherbond.studies.store.read_record": {"PR01", "RT01"},
+    "featherbond.fmi.export.export_fmu": {"PR01"},
+    "featherbond.fmi.export.find_compiler": {"RT01"},
+    "featherbond.fmi.export.fmi_name": {"PR01", "RT01"},
+    "featherbond.fmi.export.FMUInfo": {"PR01"},
+    "featherbond.fmi.errors.FMUExportError": {"PR01"},
+    "featherbond.fmi.errors.FMUCompileError": {"PR01"},
+    "featherbond.fmi.errors.UnsupportedModelError": {"PR01"},
 }
 
 
@@ -161,7 +168,7 @@ PUBLIC = public_objects()
 
 def test_the_check_sees_every_package_of_the_reference() -> None:
     modules = {name.split(".")[1] for name in PUBLIC}
-    assert {"bondgraph", "gusts", "uav", "studies"} <= modules
+    assert {"bondgraph", "gusts", "uav", "studies", "fmi"} <= modules
     assert len(PUBLIC) > 50
 
 
