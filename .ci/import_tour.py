@@ -13,6 +13,7 @@ import numpy as np
 
 import featherbond
 import featherbond.bondgraph as fb
+import featherbond.fmi as fmi
 import featherbond.gusts as gusts
 import featherbond.studies as studies
 import featherbond.uav as uav
@@ -20,7 +21,7 @@ from featherbond.bondgraph.examples import rc_circuit
 
 here = Path(featherbond.__file__).resolve()
 assert Path(sys.prefix).resolve() in here.parents, f"featherbond imported from {here}"
-for mod in (fb, gusts, uav, studies):
+for mod in (fb, gusts, uav, studies, fmi):
     names = getattr(mod, "__all__", [])
     assert names, f"{mod.__name__} declares no __all__"
     for name in names:

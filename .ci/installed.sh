@@ -61,6 +61,12 @@ run "$V/python" -m featherbond model dc_motor.toml --equations --t-end 1 --linea
 [ -s ss.npz ] || fail "model wrote no ss.npz"
 run "$V/featherbond" sweep small.toml --out sweep --workers 1 --no-progress
 [ -s sweep/report.html ] && [ -s sweep/results.parquet ] || fail "sweep wrote no report"
+if command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1; then
+  # the FMU export compiles the packaged C sources and FMI headers
+  run "$V/featherbond" fmu dc_motor.toml --out dc_motor.fmu
+  "$V/python" -c "import sys, zipfile; sys.exit('modelDescription.xml' not in zipfile.ZipFile('dc_motor.fmu').namelist())" \
+    || fail "fmu wrote no FMU"
+fi
 if command -v dot >/dev/null 2>&1; then
   run "$V/featherbond" draw feather --out feather.svg
   grep -q "<svg" feather.svg || fail "draw wrote no SVG"

@@ -84,7 +84,8 @@ nitpick_ignore_regex = [
     (r"py:.*", r"(.*\.)?_\w+"),  # private names
     (r"py:mod", r"featherbond\.\w+\.\w+"),  # submodules: their public names are documented
     (r"py:.*", r"(featherbond\.studies\.store\.)?make_record|DEFAULT_WORKER_ENV|FlatModel"
-               r"|t_end|loads|control_name|Problem|dryden_discrete_model"),
+               r"|t_end|loads|control_name|Problem|dryden_discrete_model"
+               r"|(featherbond\.uav\.feather\.)?feather_printed"),
 ]
 
 # sphinx-gallery: each example runs at build time and its figures go on its page

@@ -48,7 +48,7 @@ class GustField:
     convection : float, default 0
         Mean wind along world x that carries the frozen pattern, m/s.
     sweep_deg : float, default 0
-        Angle of the front to the world y axis, degrees (|sweep| < 90).
+        Angle of the front to the world y axis, degrees (``|sweep| < 90``).
     y_min, y_max : float, default -inf, inf
         Spanwise extent of the field (world y, m).
     edge : float, default 0.01
