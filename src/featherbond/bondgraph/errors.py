@@ -68,6 +68,11 @@ class AlgebraicLoopError(BondGraphError):
     """An algebraic loop that is not linear in its loop variables, or is singular."""
 
 
+class ModelEditError(BondGraphError):
+    """An edit (``disconnect``, ``remove``, ``swap``, ``expose``) that would leave the graph
+    broken: it is refused, the graph is left exactly as it was, and the message says why."""
+
+
 class ParameterError(BondGraphError, ValueError):
     """A parameter is missing, non-finite or non-physical.
 

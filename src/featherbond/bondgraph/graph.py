@@ -175,7 +175,13 @@ class BondGraph:
 
     def connect(self, tail: str, head: str, name: str | None = None) -> Bond:
         """Add a bond whose half-arrow points from ``tail`` to ``head``."""
-        nm = name or f"b{len(self.bonds) + 1}"
+        if name is None:  # the next free b<k> (after disconnect/remove, b<len+1> may be taken)
+            k = len(self.bonds) + 1
+            while f"b{k}" in self._bond_names:
+                k += 1
+            nm = f"b{k}"
+        else:
+            nm = name
         _check_name(nm, "bond")
         if nm in self._bond_names:
             raise DuplicateNameError(f"{self.name}: bond name {nm!r} is already used",
@@ -193,11 +199,73 @@ class BondGraph:
         return [self.connect(a, b) for a, b in zip(endpoints[:-1], endpoints[1:], strict=True)]
 
     def expose(self, port: str, endpoint: str) -> None:
-        """Make ``endpoint`` (a junction, a free element port or a sub-port) a port."""
+        """Make ``endpoint`` (a junction, a free element port or a sub-port) a port.
+
+        Raises
+        ------
+        DuplicateNameError
+            A port of that name is already exposed.
+        ModelEditError
+            ``endpoint`` names an existing element or component that cannot be a port
+            that way (a two-port without ``.1``/``.2``, a port its component lacks).
+            An endpoint not added yet is accepted; :meth:`validate` checks it.
+        """
+        from .editing import check_expose
+
         _check_name(port, "port")
         if port in self.ports:
             raise DuplicateNameError(f"{self.name}: port {port!r} is already exposed")
+        check_expose(self, port, endpoint)
         self.ports[port] = endpoint
+
+    # -- editing -------------------------------------------------------------------------
+    def disconnect(self, bond: str, other: str | None = None) -> Bond:
+        """Remove a bond, by name (``"b3"``) or as the one bond between two endpoints
+        (``"J", "m"``, either direction); its ports are left free. Returns the bond.
+
+        Raises
+        ------
+        UnknownElementError
+            No such bond.
+        ModelEditError
+            Several bonds join the two endpoints (name the one meant); nothing changed.
+        """
+        from .editing import disconnect
+
+        return disconnect(self, bond, other)
+
+    def remove(self, name: str) -> list[Bond]:
+        """Remove an element or component instance with its bonds; returns the bonds.
+
+        Raises
+        ------
+        UnknownElementError
+            No such element or instance.
+        ModelEditError
+            A port of this graph is exposed on it, or an expression of this graph names
+            one of its attributes (``m.p``); nothing is changed and the message says which.
+        """
+        from .editing import remove
+
+        return remove(self, name)
+
+    def swap(self, name: str, element: Element) -> Element:
+        """Replace the element ``name`` by ``element``, keeping its bonds and ports.
+
+        ``element`` takes the name ``name``. Returns the element replaced.
+
+        Raises
+        ------
+        UnknownElementError
+            No element of that name.
+        ModelEditError
+            ``element`` cannot take the bonds (a one-port for a junction with three
+            bonds, a one-port where bonds use ``X.1``/``X.2``), or an expression names
+            an attribute it lacks; nothing is changed and the message says why.
+        """
+        from .editing import swap
+
+        return swap(self, name, element)
 
     def parameter(self, name: str, value: Any, unit: str = "", doc: str = "",
                   positive: bool = False, source: str = "") -> None:
