@@ -461,6 +461,9 @@ class Backend:
     def compare(self, op: ast.cmpop, a: Any, b: Any) -> Any:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def power(self, a: Any, b: Any) -> Any:
+        return a**b
+
 
 class CasadiBackend(Backend):
     """CasADi ``SX`` backend."""
@@ -470,11 +473,13 @@ class CasadiBackend(Backend):
     def __init__(self) -> None:
         import casadi as ca
 
+        from . import simplify as smp  # exp/log pairs and powers removed (see there)
+
         self.ca = ca
         self.functions = {
             "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "asin": ca.asin, "acos": ca.acos,
             "atan": ca.atan, "atan2": ca.atan2, "sinh": ca.sinh, "cosh": ca.cosh,
-            "tanh": ca.tanh, "exp": ca.exp, "log": ca.log, "sqrt": ca.sqrt, "abs": ca.fabs,
+            "tanh": ca.tanh, "exp": smp.exp, "log": smp.log, "sqrt": smp.sqrt, "abs": ca.fabs,
             "sign": ca.sign, "min": ca.fmin, "max": ca.fmax, "if_else": ca.if_else,
         }
 
@@ -486,6 +491,11 @@ class CasadiBackend(Backend):
         if isinstance(op, ast.Gt):
             return a > b
         return a >= b
+
+    def power(self, a: Any, b: Any) -> Any:
+        from .simplify import power
+
+        return power(a, b)
 
 
 class SympyBackend(Backend):
@@ -562,7 +572,7 @@ class _Walker:
                 return a * b
             if isinstance(op, ast.Div):
                 return a / b
-            return a**b
+            return self.backend.power(a, b)
         if isinstance(node, ast.UnaryOp):
             return -args[0] if isinstance(node.op, ast.USub) else args[0]
         if isinstance(node, ast.Compare):

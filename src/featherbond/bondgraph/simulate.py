@@ -55,6 +55,7 @@ from .solvers import (
     Solver,
     register_solver,
 )
+from .startcheck import start_problem
 
 # ---------------------------------------------------------------------------------------
 InputSpec = float | str | SignalInput | Callable[[np.ndarray], Any]
@@ -140,6 +141,8 @@ class _Prepared:
     n_seg: int
     integrators: dict[Any, Any] = field(default_factory=dict)
     ufun: Any = None
+    start: Any = None  # x' and df/dx at the start (startcheck)
+    start_ok: Any = None  # the last start found regular
 
 
 def _run_cache(system: Any) -> OrderedDict[Any, _Prepared]:
@@ -266,7 +269,15 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     p_run = np.concatenate([model.param_values, plan.num_values])
     pb = Problem(prep.x, s.t, prep.p, prep.ode, p_run, xinit, grid, rtol, prep.atol,
                  max_steps, prep.quad, step, prep.integrators if key is not None else None)
-    t, x, status, message, stats = _run(SOLVERS[method](), s, pb, prep, plan)
+    first_end = float(plan.breakpoints[0]) if plan.breakpoints.size else float(grid[-1])
+    bad = start_problem(model, prep, plan, xinit, xv, float(grid[0]), first_end, p_run)
+    if bad is None:
+        t, x, status, message, stats = _run(SOLVERS[method](), s, pb, prep, plan)
+    else:  # a singular start: named, not a solver failure at t0
+        t, x, status, message = grid[:1], xinit.reshape(-1, 1), -1, bad
+        stats = {"segments": 0}
+        if prep.quad is not None:
+            stats["quad"] = np.zeros((int(prep.quad.numel()), 1))
     stats["max_step"] = step
     if prep.scale is not None:
         x = x * prep.scale[:, None]
