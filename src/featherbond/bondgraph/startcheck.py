@@ -124,7 +124,7 @@ def _origin(model: Any, plan: Any, xv: np.ndarray, t0: float, p_run: np.ndarray,
         out = ca.Function("bonds", [s.x, s.u, s.t, s.p], [vec])(xv, u0, t0, p)
         vals = np.asarray(out).ravel()
         flags = ~np.isfinite(vals)
-    hits = [(("e", "f")[k // nb], k % nb) for k in np.flatnonzero(flags)]
+    hits = [(("e", "f")[int(k) // nb], int(k) % nb) for k in np.flatnonzero(flags)]
     if not hits:
         return ""
     flat = s.flat
