@@ -10,8 +10,10 @@ from .compile import CompiledModel, compile_model
 from .draw import DrawingError, dot_available, draw_svg, to_graphviz
 from .elements import (
     CF,
+    CH,
     GY,
     IF,
+    IH,
     MGY,
     MTF,
     RF,
@@ -63,7 +65,8 @@ from .simulate import (
 )
 
 __all__ = [
-    "CF", "IF", "RF", "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df", "Element", "I",
+    "CF", "CH", "IF", "IH", "RF", "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df",
+    "Element", "I",
     "One", "R",
     "Se", "Sf", "Zero", "make_element", "BondGraph", "flatten", "Causality",
     "assign_causality", "EquationSystem", "derive", "AlgebraicLoopError", "BondGraphError",

@@ -221,17 +221,17 @@ class _Scap:
             if fe.kind in ("I", "C") and self.imp(path, fe.ports[0]) is None:
                 self.start(path, fe.ports[0], fe.kind == "C")  # C imposes effort
         for path, fe in elems.items():  # multiport storage fields: integral on every port
-            if fe.kind in ("IF", "CF"):
+            if fe.kind in ("IF", "CF", "IH", "CH"):
                 for b in fe.ports:
                     if self.imp(path, b) is None:
-                        self.start(path, b, fe.kind == "CF")
+                        self.start(path, b, fe.kind in ("CF", "CH"))
         derivative: list[str] = []
         for path, fe in elems.items():
             if fe.kind in ("I", "C"):
                 if self.imp(path, fe.ports[0]) != (fe.kind == "C"):
                     derivative.append(path)
-            elif fe.kind in ("IF", "CF"):
-                if any(self.imp(path, b) != (fe.kind == "CF") for b in fe.ports):
+            elif fe.kind in ("IF", "CF", "IH", "CH"):
+                if any(self.imp(path, b) != (fe.kind in ("CF", "CH")) for b in fe.ports):
                     derivative.append(path)
         return derivative
 

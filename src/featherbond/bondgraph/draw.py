@@ -37,7 +37,7 @@ from typing import Any
 import graphviz
 
 from .causality import TAIL, Causality, assign_causality
-from .elements import FIELDS, TWO_PORTS, Element
+from .elements import ENERGY_STORAGE, FIELDS, TWO_PORTS, Element
 from .errors import BondGraphError
 from .graph import BondGraph, FlatModel, Scope, flatten
 
@@ -219,7 +219,8 @@ def _draw_top(dot: graphviz.Digraph, graph: BondGraph, flat: FlatModel | None,
             head, _, rest = ep.partition(".")
             if head in graph.instances:
                 ends.append((f"{head}:p_{rest}", ""))
-            elif head in graph.elements and graph.elements[head].kind in TWO_PORTS + FIELDS:
+            elif head in graph.elements and \
+                    graph.elements[head].kind in TWO_PORTS + FIELDS + ENERGY_STORAGE:
                 ends.append((head, rest))
             else:
                 ends.append((head, ""))
@@ -248,7 +249,7 @@ def _draw_flat(dot: graphviz.Digraph, flat: FlatModel, caus: Causality | None,
         ports = []
         for path, port in (b.tail, b.head):
             kind = flat.elements[path].kind
-            ports.append(str(port + 1) if kind in TWO_PORTS + FIELDS else "")
+            ports.append(str(port + 1) if kind in TWO_PORTS + FIELDS + ENERGY_STORAGE else "")
         effort_end = caus.effort_end[b.index] if caus is not None else None
         dot.edge(b.tail[0], b.head[0], **_bond_attrs(b.name, effort_end, ports[0], ports[1],
                                                      labels))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from .elements import FIELDS, JUNCTIONS, TWO_PORTS, Element
+from .elements import ENERGY_STORAGE, FIELDS, JUNCTIONS, TWO_PORTS, Element
 from .errors import (
     BondGraphError,
     ExpressionError,
@@ -64,10 +64,10 @@ def has_attribute(el: Element, attr: str) -> bool:
         return True
     if kind in ("I", "C"):
         return attr in ("e", "f", "p" if kind == "I" else "q")
-    if kind in FIELDS:
+    if kind in FIELDS or kind in ENERGY_STORAGE:
         n = el.n_ports or 1
         head, num = attr[:1], attr[1:]
-        state = {"IF": "p", "CF": "q"}.get(kind)
+        state = {"IF": "p", "CF": "q", "IH": "p", "CH": "q"}.get(kind)
         return num.isdigit() and 1 <= int(num) <= n and head in ("e", "f", state)
     if kind in TWO_PORTS:
         return attr in ("e1", "f1", "e2", "f2")

@@ -30,6 +30,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from .errors import ParameterError, UnknownElementError
 from .expr import Expr, is_finite, parse
 
@@ -39,6 +41,8 @@ SENSORS = ("De", "Df")
 STORAGE = ("I", "C")
 TWO_PORTS = ("TF", "MTF", "GY", "MGY")
 FIELDS = ("IF", "CF", "RF")
+#: storage defined by its energy (a Hamiltonian): CH (H of q), IH (H of p), n ports
+ENERGY_STORAGE = ("CH", "IH")
 JUNCTIONS = ("0", "1")
 ALL_KINDS = SOURCES + SENSORS + STORAGE + ("R",) + TWO_PORTS + JUNCTIONS + FIELDS
 
@@ -94,7 +98,7 @@ class Element:
             return None
         if self.kind in TWO_PORTS:
             return 2
-        if self.kind in FIELDS:
+        if self.kind in FIELDS or self.kind in ENERGY_STORAGE:
             return self._field_ports()
         return 1
 
@@ -344,10 +348,92 @@ class RF(_Field):
     KIND = "RF"
 
 
+class _EnergyStorage(Element):
+    """Storage defined by its energy ``H`` (a Hamiltonian) of ``n`` ports.
+
+    ``energy`` is an expression of the element's states (``q1 ... qn`` for CH, ``p1 ...
+    pn`` for IH; ``q``/``p`` as well when ``n = 1``), of its own parameters (keywords)
+    and of the component's names. The engine derives the port variables by
+    differentiating ``H`` (CasADi AD): efforts ``e_k = dH/dq_k`` (CH) or flows
+    ``f_k = dH/dp_k`` (IH); the energy audit uses ``H`` itself. Every port takes integral
+    causality, in the standard orientation into the element; ports ``X.1 ... X.n`` (a
+    one-port also ``X``), states ``q_X.1 ...`` / ``p_X.1 ...``.
+    """
+
+    KIND = "?"
+    STATE = "q"
+
+    def __init__(self, name: str, energy: str, *, ports: int = 1,
+                 initial: Any = 0.0, doc: str = "", **params: Any) -> None:
+        if isinstance(ports, bool) or not isinstance(ports, int) or ports < 1:
+            raise ParameterError(f"{self.KIND} element {name!r}: ports must be a whole "
+                                 f"number >= 1, got {ports!r}", parameter=f"{name}.ports",
+                                 elements=[name])
+        if not isinstance(energy, str) or not energy.strip():
+            raise ParameterError(f"{self.KIND} element {name!r} needs energy='H(...)', an "
+                                 f"expression of its states", parameter=f"{name}.energy",
+                                 elements=[name])
+        init = [float(v) for v in np.atleast_1d(np.asarray(initial, dtype=float)).ravel()]
+        if len(init) == 1 and ports > 1:
+            init = init * ports
+        if len(init) != ports or not all(is_finite(v) for v in init):
+            raise ParameterError(f"{self.KIND} element {name!r}: initial must be {ports} "
+                                 f"finite number(s), got {initial!r}",
+                                 parameter=f"{name}.initial", elements=[name])
+        reserved = self.local_names(ports)
+        clash = sorted(set(params) & set(reserved))
+        if clash:
+            raise ParameterError(f"{self.KIND} element {name!r}: parameter name(s) "
+                                 f"{', '.join(clash)} are its states", parameter=clash[0],
+                                 elements=[name])
+        super().__init__(name=name, params=dict(params), law=energy, doc=doc)
+        self.kind = self.KIND
+        self.ports = ports
+        self.initials = init
+        self.initial = init[0]
+        parse(energy, where=f"{name}.energy")
+
+    @classmethod
+    def local_names(cls, n: int) -> list[str]:
+        """The state names the energy may use."""
+        names = [f"{cls.STATE}{k}" for k in range(1, n + 1)]
+        return names + [cls.STATE] if n == 1 else names
+
+    @property
+    def energy(self) -> str:
+        return str(self.law)
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"type": self.kind, "ports": self.ports, "energy": self.energy}
+        d.update(self.params)
+        if any(self.initials):
+            d["initial"] = list(self.initials)
+        if self.doc:
+            d["doc"] = self.doc
+        return d
+
+
+class CH(_EnergyStorage):
+    """Compliance storage from its energy ``H(q1..qn)``: ``dq_k/dt = f_k``,
+    ``e_k = dH/dq_k``. E.g. a hardening spring ``CH("s", "k*q**2/2 + a*q**4/4", k=1,
+    a=0.1)``."""
+
+    KIND = "CH"
+    STATE = "q"
+
+
+class IH(_EnergyStorage):
+    """Inertia storage from its energy ``H(p1..pn)``: ``dp_k/dt = e_k``,
+    ``f_k = dH/dp_k``."""
+
+    KIND = "IH"
+    STATE = "p"
+
+
 ELEMENT_TYPES: dict[str, type[Element]] = {
     "Se": Se, "Sf": Sf, "MSe": MSe, "MSf": MSf, "I": I, "C": C, "R": R, "TF": TF,
     "MTF": MTF, "GY": GY, "MGY": MGY, "0": Zero, "1": One, "De": De, "Df": Df,
-    "IF": IF, "CF": CF, "RF": RF,
+    "IF": IF, "CF": CF, "RF": RF, "CH": CH, "IH": IH,
 }
 
 #: The main parameter of each kind (``None`` when it has none).
@@ -355,7 +441,7 @@ MAIN_PARAM: dict[str, str | None] = {
     "Se": "effort", "Sf": "flow", "MSe": "effort", "MSf": "flow", "I": "inertance",
     "C": "capacitance", "R": "resistance", "TF": "ratio", "MTF": "modulus", "GY": "ratio",
     "MGY": "modulus", "0": None, "1": None, "De": None, "Df": None,
-    "IF": None, "CF": None, "RF": None,
+    "IF": None, "CF": None, "RF": None, "CH": None, "IH": None,
 }
 
 

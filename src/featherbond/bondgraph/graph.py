@@ -24,7 +24,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .elements import FIELDS, TWO_PORTS, Element, make_element
+from .elements import ENERGY_STORAGE, FIELDS, TWO_PORTS, Element, make_element
 from .errors import (
     BondGraphError,
     ConnectionError_,
@@ -435,8 +435,10 @@ def _resolve_endpoint(scope: Scope, endpoint: str, flat_elems: dict[str, FlatEle
                     f"{where}: two-port {path} needs a port: write {head}.1 or {head}.2",
                     elements=[path])
             return path, int(rest) - 1
-        if el.kind in FIELDS:
+        if el.kind in FIELDS or el.kind in ENERGY_STORAGE:
             n = el.n_ports or 1
+            if not rest and n == 1 and el.kind in ENERGY_STORAGE:
+                return path, 0
             if not rest.isdigit() or not 1 <= int(rest) <= n:
                 raise ConnectionError_(
                     f"{where}: {el.kind} field {path} has ports 1..{n}: write {head}.1 ... "

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..causality import assign_causality
-from ..elements import FIELDS
+from ..elements import ENERGY_STORAGE, FIELDS
 from ..errors import ExpressionError, ParameterError
 from ..graph import BondGraph, FlatModel, flatten
 from .checks import _check_positive, rule_violated
@@ -73,6 +73,11 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
     source_power: dict[str, Any] = {}
     diss: dict[str, Any] = {}
     for fe in flat.elements.values():
+        if fe.kind in ENERGY_STORAGE:  # the energy audit uses H itself
+            storage_power[fe.path] = sum((d.sigma(fe.path, b) * d.bond_e[b] * d.bond_f[b]
+                                          for b in fe.ports), ca.SX(0))
+            energy[fe.path] = d.energy_of(fe)[0]
+            continue
         if fe.kind in FIELDS:
             power = sum((d.sigma(fe.path, b) * d.bond_e[b] * d.bond_f[b] for b in fe.ports),
                         ca.SX(0))

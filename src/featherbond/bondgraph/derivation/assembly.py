@@ -71,9 +71,9 @@ class _Assembly(_State):
                 else:
                     xdot[fe.path] = self.sigma(fe.path, b) * self.get(("f", b))
         for fe in self.flat.elements.values():
-            if fe.kind in ("IF", "CF") and f"{fe.path}.1" in self.states:
+            if fe.kind in ("IF", "CF", "IH", "CH") and f"{fe.path}.1" in self.states:
                 for k, b in enumerate(fe.ports, 1):
-                    if fe.kind == "IF":
+                    if fe.kind in ("IF", "IH"):
                         xdot[f"{fe.path}.{k}"] = self.get(("e", b))
                     else:
                         xdot[f"{fe.path}.{k}"] = self.sigma(fe.path, b) * self.get(("f", b))

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..elements import FIELDS, TWO_PORTS
+from ..elements import ENERGY_STORAGE, FIELDS, TWO_PORTS
 from ..errors import (
     BondGraphError,
     CausalityConflictError,
@@ -65,7 +65,7 @@ class _BondVariables(_State):
             return self.storage_output(fe, kind, sg)
         if k == "R":
             return self._resistor_var(fe, kind, bond, sg)
-        if k in FIELDS:
+        if k in FIELDS or k in ENERGY_STORAGE:
             return self.field_output(fe, kind, bond)
         if k in TWO_PORTS:
             return self._two_port_var(fe, kind, bond)
@@ -157,6 +157,8 @@ class _BondVariables(_State):
         """Output of a multiport field at one of its ports (all ports computed at once)."""
         path = fe.path
         k = fe.ports.index(bond)
+        if fe.kind in ENERGY_STORAGE:
+            return self._energy_output(fe, bond)
         if fe.kind in ("IF", "CF"):
             if f"{path}.1" not in self.states:
                 raise DerivativeCausalityError(
@@ -179,6 +181,31 @@ class _BondVariables(_State):
             fl = self.S.vec([self.sigma(path, b) * self.get(("f", b)) for b in fe.ports])
             self.field_memo[path] = self.S.entries(self.S.mtimes(self.field_matrix(fe), fl))
         return self.field_memo[path][k]
+
+    def energy_of(self, fe: FlatElement) -> tuple[Any, Any]:
+        """The energy ``H`` of a CH/IH element and the vector of its states."""
+        n = len(fe.ports)
+        xs = [self.states[f"{fe.path}.{i}"] for i in range(1, n + 1)]
+        names = fe.element.local_names(n)  # type: ignore[attr-defined]
+        local = dict(zip(names, xs + xs[:1], strict=False))  # q (p) is q1 (p1) when n = 1
+        h = self.evaluate(fe.element.law, fe.scope, f"{fe.path}.energy",
+                          {**local, **self._own(fe)})
+        return h, self.S.vec(xs)
+
+    def _energy_output(self, fe: FlatElement, bond: int) -> Any:
+        """``e_k = dH/dq_k`` (CH) or ``f_k = dH/dp_k`` (IH) at one port (AD of ``H``)."""
+        path = fe.path
+        if f"{path}.1" not in self.states:
+            raise DerivativeCausalityError(
+                f"{fe.kind} {path} (storage from its energy) is not in integral causality "
+                f"on every port: the engine reduces only linear one-port dependent storage",
+                elements=[path])
+        if path not in self.field_memo:
+            h, x = self.energy_of(fe)
+            grad = self.S.jacobian(self.S.vec([h]), x)
+            self.field_memo[path] = [grad[0, i] for i in range(len(fe.ports))]
+        val = self.field_memo[path][fe.ports.index(bond)]
+        return self.sigma(path, bond) * val if fe.kind == "IH" else val
 
     def _own(self, fe: FlatElement) -> dict[str, Any]:
         return {k: self.element_param(fe, k) for k in fe.element.params}

@@ -47,12 +47,14 @@ class _Derivation(_Assembly, _BondVariables, _Naming):
                 name = f"{kind}_{fe.path}"
                 self.states[fe.path] = S.sym(name)
                 self.state_info.append(StateInfo(name, fe.path, kind, float(fe.element.initial)))
-            elif fe.kind in ("IF", "CF") and fe.path not in derivative:
-                kind = "p" if fe.kind == "IF" else "q"
+            elif fe.kind in ("IF", "CF", "IH", "CH") and fe.path not in derivative:
+                kind = "p" if fe.kind in ("IF", "IH") else "q"
+                inits = getattr(fe.element, "initials", [0.0] * len(fe.ports))
                 for k in range(1, len(fe.ports) + 1):
                     key = f"{fe.path}.{k}"
                     self.states[key] = S.sym(f"{kind}_{key}")
-                    self.state_info.append(StateInfo(f"{kind}_{key}", key, kind, 0.0))
+                    self.state_info.append(StateInfo(f"{kind}_{key}", key, kind,
+                                                     float(inits[k - 1])))
         self.field_memo: dict[str, list[Any]] = {}
         scopes = sorted(flat.scopes.values(), key=lambda sc: -sc.prefix.count("."))
         self.integrators: list[tuple[Scope, str]] = []

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..elements import FIELDS, TWO_PORTS
+from ..elements import ENERGY_STORAGE, FIELDS, TWO_PORTS
 from ..errors import (
     AlgebraicLoopError,
     ParameterError,
@@ -160,13 +160,14 @@ class _Naming(_State):
             if kind == "I":
                 return main * self.sigma(fe.path, b) * self.get(("f", b))
             return main * self.get(("e", b))
-        if kind in FIELDS and attr[:1] in ("p", "q", "e", "f") and attr[1:].isdigit() \
+        if (kind in FIELDS or kind in ENERGY_STORAGE) and attr[:1] in ("p", "q", "e", "f") \
+                and attr[1:].isdigit() \
                 and 1 <= int(attr[1:]) <= len(fe.ports):
             k = int(attr[1:])
             b = fe.ports[k - 1]
             if attr[0] in ("p", "q"):
                 key = f"{fe.path}.{k}"
-                if key not in self.states or attr[0] != ("p" if kind == "IF" else "q"):
+                if key not in self.states or attr[0] != ("p" if kind in ("IF", "IH") else "q"):
                     raise UnknownElementError(f"{where}: {kind} field {fe.path} has no state "
                                               f"{attr!r}", elements=[fe.path])
                 return self.states[key]

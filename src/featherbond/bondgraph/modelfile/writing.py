@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..elements import Element
+from ..elements import ENERGY_STORAGE, Element
 from ..errors import ModelFileError
 from ..expr import Expr
 from ..graph import BondGraph
@@ -100,6 +100,9 @@ def _components(root: BondGraph) -> tuple[list[tuple[str, BondGraph]], dict[int,
 
 
 def _element_table(el: Element, where: str) -> dict[str, Any]:
+    if el.kind in ENERGY_STORAGE:
+        raise ModelFileError(f"cannot save element {where}: model files do not hold storage "
+                             f"defined by its energy ({el.kind}) yet; build it in Python")
     d = el.to_dict()
     allowed = element_keys(el.kind, int(d.get("ports", 0)))
     for k in d:
