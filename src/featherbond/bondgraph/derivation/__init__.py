@@ -42,13 +42,21 @@ from .symbolic import _CasadiSym
 from .system import EquationSystem, StateInfo
 
 
-def derive(graph: BondGraph | FlatModel) -> EquationSystem:
+def derive(graph: BondGraph | FlatModel, *, input_derivatives: bool = False
+           ) -> EquationSystem:
     """Assign causality and derive the explicit state equations of ``graph``.
 
     Parameters
     ----------
     graph : BondGraph
         The model (flattened internally).
+    input_derivatives : bool
+        Reduce dependent storage driven by an input (a C across an effort input, an I
+        behind a flow input) by taking the input's time derivative as one more input,
+        ``der(NAME)``; :func:`simulate` computes it from the input's spec (exact for an
+        expression of ``t``; 0 for a number; the slope of a sampled callable's
+        interpolant) unless ``der(NAME)`` is given too. Off by default: such a model is
+        then a :class:`DerivativeCausalityError` naming the element.
 
     Returns
     -------
@@ -63,6 +71,7 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
     flat = graph if isinstance(graph, FlatModel) else flatten(graph)
     caus = assign_causality(flat)
     d = _Derivation(flat, caus, _CasadiSym())
+    d.input_derivatives = bool(input_derivatives)
     d.run()
     ca = d.S.ca  # type: ignore[attr-defined]
     names = list(d.params)
@@ -121,6 +130,7 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
         graph=graph if isinstance(graph, BondGraph) else None,
         input_nominal=dict(d.input_nominal),
         derived_params=list(d._derived_params),
+        notes=list(d.notes), input_derivatives=bool(input_derivatives),
     )
     _check_positive(sysm)
     return sysm

@@ -46,6 +46,7 @@ class _Assembly(_State):
         f_vec = S.vec([xdot[e] for e in order])
         u_vec = S.vec(list(self.inputs.values()))
         unknowns, res, who = self._loop_equations(x, f_vec, u_vec)
+        u_vec = S.vec(list(self.inputs.values()))  # with any der(NAME) inputs added
         self.loops = [who] if who else []
         outs = S.vec([v for _, v in outputs])
         be, bf = S.vec(bond_e), S.vec(bond_f)
@@ -104,16 +105,41 @@ class _Assembly(_State):
                 co = self.get(("e", b))
                 main = self.element_param(fe, "capacitance")
             co_v = S.vec([co])
-            if S.depends_on(co_v, u_vec):
-                raise DerivativeCausalityError(
-                    f"{fe.kind} {path} is in derivative causality and its "
-                    f"{'flow' if fe.kind == 'I' else 'effort'} depends on an input: reducing "
-                    f"it would need the input's time derivative", elements=[path])
             dco = S.mtimes(S.jacobian(co_v, x), f_vec) + S.jacobian(co_v, S.vec([self.t]))
+            if S.depends_on(co_v, u_vec):
+                dco = dco + self._input_rate(fe, co_v)
             unknowns.append(z)
             res.append(z - main * S.entries(dco)[0])
             who.append(f"dependent storage {path}")
         return unknowns, res, who
+
+    def _input_rate(self, fe: Any, co_v: Any) -> Any:
+        """``d co/du * du/dt`` for a dependent storage element driven by inputs: each
+        input's derivative becomes an input ``der(NAME)`` (opt-in, see ``derive``)."""
+        S = self.S
+        path = fe.path
+        names = [n for n, sym in self.inputs.items()
+                 if not n.startswith("der(") and S.depends_on(co_v, S.vec([sym]))]
+        if not getattr(self, "input_derivatives", False):
+            raise DerivativeCausalityError(
+                f"{fe.kind} {path} is in derivative causality and its "
+                f"{'flow' if fe.kind == 'I' else 'effort'} depends on an input "
+                f"({', '.join(names)}): reducing it needs the input's time derivative; "
+                f"derive(..., input_derivatives=True) takes it as an input "
+                f"der({names[0]}), computed by simulate from the input's expression",
+                elements=[path])
+        total: Any = None
+        for n in names:
+            key = f"der({n})"
+            if key not in self.inputs:
+                self.inputs[key] = S.sym(key)
+                self.input_nominal[key] = 0.0
+                self.notes.append(f"{path} is driven by input {n}: its derivative is "
+                                  f"the input {key}")
+            du = S.vec([self.inputs[key]])
+            term = S.mtimes(S.jacobian(co_v, S.vec([self.inputs[n]])), du)
+            total = term if total is None else total + term
+        return total
 
     def _solve_loops(self, unknowns: list[Any], res: list[Any], who: list[str]
                      ) -> tuple[Any, Any]:

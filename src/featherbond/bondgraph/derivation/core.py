@@ -36,6 +36,8 @@ class _Derivation(_Assembly, _BondVariables, _Naming):
         self.signal_memo: dict[str, Any] = {}
         self.signal_visiting: set[str] = set()
         self.inputs: dict[str, Any] = {}
+        self.notes: list[str] = []  # how the model was reduced (EquationSystem.notes)
+        self.input_derivatives = False
         self.states: dict[str, Any] = {}  # element path -> symbol
         self.state_info: list[StateInfo] = []
         derivative = set(causality.derivative)

@@ -34,6 +34,8 @@ class _State:
     signal_memo: dict[str, Any]
     signal_visiting: set[str]
     inputs: dict[str, Any]
+    notes: list[str]
+    input_derivatives: bool
     states: dict[str, Any]
     state_info: list[StateInfo]
     field_memo: dict[str, list[Any]]

@@ -72,6 +72,30 @@ class EquationSystem:
     input_nominal: dict[str, float] = field(default_factory=dict)
     #: parameters given by expressions (e.g. ``1/k``) that carry a positivity rule
     derived_params: list[tuple[str, Any]] = field(default_factory=list)
+    #: how the model was reduced, beyond the plain causal walk (input derivatives taken)
+    notes: list[str] = field(default_factory=list)
+    input_derivatives: bool = False
+
+    @property
+    def kind(self) -> str:
+        """The form of the equations: ``"ode"`` (explicit ``x' = f(x, u, t)``), the only
+        form the engine derives today; :attr:`kind_reason` says how it was reached."""
+        return "ode"
+
+    @property
+    def kind_reason(self) -> str:
+        """Why the equations have the form :attr:`kind`."""
+        parts = ["explicit ODE: every storage element reduced"]
+        if self.loops:
+            parts.append(f"{sum(len(w) for w in self.loops)} loop / dependent-storage "
+                         f"unknown(s) solved linearly")
+        parts += self.notes
+        return "; ".join(parts)
+
+    @property
+    def derivative_inputs(self) -> dict[str, str]:
+        """``der(NAME) -> NAME`` for every input that is another input's derivative."""
+        return {n: n[4:-1] for n in self.inputs if n.startswith("der(") and n.endswith(")")}
 
     @property
     def u0(self) -> np.ndarray:
@@ -115,6 +139,7 @@ class EquationSystem:
         from .symbolic import _SympySym
 
         d = _Derivation(self.flat, self.causality, _SympySym())
+        d.input_derivatives = self.input_derivatives
         d.run()
         return d.f_vec, d.y_vec
 
