@@ -146,3 +146,31 @@ def test_bad_signal_input_fields_are_parameter_errors(kw, match):
 def test_a_callable_of_t_x_y_is_refused_with_the_form_to_use(plant):
     with pytest.raises(fb.ParameterError, match="SignalInput"):
         fb.simulate(plant, (0, 1), inputs={"F": lambda t, x, y: -x[0]})
+
+
+def test_controller_block_inside_the_graph_gives_the_closed_loop_poles_by_hand():
+    # the PD law as a signal of the graph, applied by an MSe: the feedback is part of the
+    # derived equations, so linearize gives the closed-loop poles directly (exact AD)
+    g = fb.BondGraph("closed")
+    g.parameter("kp", KP)
+    g.parameter("kd", KD)
+    g.signal("u_pd", "-kp*k.q - kd*m.f")
+    g.add(fb.MSe("F", effort="u_pd"))
+    g.add(fb.One("v"))
+    g.add(fb.I("m", M))
+    g.add(fb.C("k", 1.0 / K0, initial=1.0))
+    g.connect("F", "v")
+    g.connect("v", "m")
+    g.connect("v", "k")
+    g.output("x", "k.q")
+    m = fb.compile_model(fb.derive(g))
+    assert m.inputs == []
+    sigma = KD / (2 * M)
+    omega = math.sqrt((K0 + KP) / M - sigma**2)
+    poles = sorted(fb.linearize(m).poles(), key=lambda z: z.imag)
+    assert np.allclose(poles, [-sigma - 1j * omega, -sigma + 1j * omega], atol=1e-12)
+    res = fb.simulate(m, (0, 5), rtol=1e-10, atol=1e-12)
+    assert np.allclose(res["x"], closed_loop_position(res.t), atol=1e-7)
+    # the gains are parameters: a sweep changes them without deriving again
+    stiff = fb.linearize(m.with_params({"kp": 3 * KP})).poles()
+    assert np.allclose(sorted(np.abs(stiff)), [math.sqrt((K0 + 3 * KP) / M)] * 2)
