@@ -98,13 +98,19 @@ class _Assembly(_State):
         for path, z in self.dependent.items():
             fe = self.flat.elements[path]
             b = fe.ports[0]
+            main: Any
             if fe.kind == "I":
                 co = self.sigma(path, b) * self.get(("f", b))
-                main = self.element_param(fe, "inertance")
+                main = self.element_param(fe, "inertance") if fe.element.law is None else 1.0
             else:
                 co = self.get(("e", b))
-                main = self.element_param(fe, "capacitance")
+                main = self.element_param(fe, "capacitance") if fe.element.law is None \
+                    else 1.0
             co_v = S.vec([co])
+            if fe.element.law is not None:  # nonlinear: the state from the inverse law
+                co_v, main = S.vec([self.dependent_state(fe)]), 1.0
+                self.notes.append(f"{path} (nonlinear, derivative causality) reduced "
+                                  f"through its inverse law")
             dco = S.mtimes(S.jacobian(co_v, x), f_vec) + S.jacobian(co_v, S.vec([self.t]))
             if S.depends_on(co_v, u_vec):
                 dco = dco + self._input_rate(fe, co_v)

@@ -207,6 +207,27 @@ class _BondVariables(_State):
         val = self.field_memo[path][fe.ports.index(bond)]
         return self.sigma(path, bond) * val if fe.kind == "IH" else val
 
+    def _inverse(self, fe: FlatElement) -> str | None:
+        from .inverse import invert_law
+
+        return invert_law(fe.element.law, "p" if fe.kind == "I" else "q")
+
+    def dependent_state(self, fe: FlatElement) -> Any:
+        """The state (p of an I, q of a C) of a storage element in derivative causality,
+        from the co-energy variable imposed on it: ``main * co`` for a linear law, the
+        inverse law (SymPy) of a nonlinear one."""
+        b = fe.ports[0]
+        co = self.sigma(fe.path, b) * self.get(("f", b)) if fe.kind == "I" \
+            else self.get(("e", b))
+        if fe.element.law is None:
+            main = self.element_param(fe, "inertance" if fe.kind == "I" else "capacitance")
+            return main * co
+        from .inverse import CO
+
+        inv = self._inverse(fe)
+        return self.evaluate(inv, fe.scope, f"{fe.path}.law (inverted)",
+                             {CO: co, **self._own(fe)})
+
     def _own(self, fe: FlatElement) -> dict[str, Any]:
         return {k: self.element_param(fe, k) for k in fe.element.params}
 
@@ -224,10 +245,12 @@ class _BondVariables(_State):
             if el.law is not None:
                 return self.evaluate(el.law, fe.scope, f"{path}.law", {"q": s, **self._own(fe)})
             return s / self.element_param(fe, "capacitance")
-        if el.law is not None:
+        if el.law is not None and self._inverse(fe) is None:
             raise DerivativeCausalityError(
-                f"{el.kind} {path} is in derivative causality and has a nonlinear law: "
-                f"the engine reduces only linear dependent storage", elements=[path])
+                f"{el.kind} {path} is in derivative causality and has a nonlinear law "
+                f"{el.law!r} that SymPy cannot invert uniquely for "
+                f"{'p' if el.kind == 'I' else 'q'}: the engine reduces linear dependent "
+                f"storage and nonlinear storage with a unique inverse law", elements=[path])
         if path not in self.dependent:
             self.dependent[path] = self.S.sym(f"z_{path}")
         z = self.dependent[path]

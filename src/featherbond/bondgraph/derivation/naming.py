@@ -155,11 +155,7 @@ class _Naming(_State):
             if fe.path in self.states:
                 return self.states[fe.path]
             # dependent storage: state follows its imposed co-energy variable
-            b = fe.ports[0]
-            main = self.element_param(fe, "inertance" if kind == "I" else "capacitance")
-            if kind == "I":
-                return main * self.sigma(fe.path, b) * self.get(("f", b))
-            return main * self.get(("e", b))
+            return self.dependent_state(fe)
         if (kind in FIELDS or kind in ENERGY_STORAGE) and attr[:1] in ("p", "q", "e", "f") \
                 and attr[1:].isdigit() \
                 and 1 <= int(attr[1:]) <= len(fe.ports):

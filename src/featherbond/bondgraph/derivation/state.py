@@ -80,5 +80,8 @@ class _State:
     def storage_output(self, fe: FlatElement, kind: str, sg: int) -> Any:  # pragma: no cover
         raise NotImplementedError
 
+    def dependent_state(self, fe: FlatElement) -> Any:  # pragma: no cover - see bonds.py
+        raise NotImplementedError
+
     def _own(self, fe: FlatElement) -> dict[str, Any]:  # pragma: no cover - see bonds.py
         raise NotImplementedError
