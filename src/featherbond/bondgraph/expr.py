@@ -475,7 +475,7 @@ class CasadiBackend(Backend):
 
         from . import simplify as smp  # exp/log pairs and powers removed (see there)
 
-        self.ca = ca
+        self.ca, self.smp = ca, smp
         self.functions = {
             "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "asin": ca.asin, "acos": ca.acos,
             "atan": ca.atan, "atan2": ca.atan2, "sinh": ca.sinh, "cosh": ca.cosh,
@@ -493,9 +493,7 @@ class CasadiBackend(Backend):
         return a >= b
 
     def power(self, a: Any, b: Any) -> Any:
-        from .simplify import power
-
-        return power(a, b)
+        return self.smp.power(a, b)
 
 
 class SympyBackend(Backend):

@@ -47,6 +47,7 @@ import numpy as np
 
 from .errors import AlgebraicLoopError, ParameterError, UnknownElementError
 from .expr import casadi_backend, is_finite, parse
+from .input_rates import derivative_input
 
 __all__ = ["SignalInput", "InputPlan", "plan_inputs"]
 
@@ -413,8 +414,10 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
     planner = _Planner(model, t0, t1, float(input_dt), dt_given, as_params)
     rates = getattr(s, "derivative_inputs", {})
     for name in s.inputs:
-        if name in rates and name not in given:
-            planner.rate(name, rates[name])  # der(NAME): the derivative of NAME's spec
+        if name in rates and name not in given:  # der(NAME): the derivative of NAME's spec
+            planner.items.append(derivative_input(s, planner.items, name, rates[name]))
+            planner.note("der", rates[name])
+            planner.why[name] = f"the time derivative of input {rates[name]}"
         else:
             planner.add(name, given.get(name, s.input_nominal.get(name, 0.0)))
     return planner.plan()
@@ -459,20 +462,6 @@ class _Planner:
             raise ParameterError(f"input {name}: cannot use {type(spec).__name__} as an "
                                  f"input; give a number, an expression string, a SignalInput "
                                  f"or a callable u(t)", parameter=name)
-
-    def rate(self, name: str, base: str) -> None:
-        """The input ``der(base)``: the time derivative of ``base``'s expression (exact
-        for an expression of ``t``, 0 for a number, the slope of a sampled interpolant)."""
-        s = self.s
-        val = self.items[s.inputs.index(base)]
-        if s.x.numel() and ca.depends_on(val, s.x):
-            raise ParameterError(
-                f"input {name}: {base} reads the states (feedback), so its derivative would "
-                f"need x'; give {name} explicitly or drive {base} by an expression of t",
-                parameter=name)
-        self.items.append(ca.densify(ca.jacobian(val, s.t)))  # 0 of a constant: a true 0
-        self.note("der", base)
-        self.why[name] = f"the time derivative of input {base}"
 
     def number(self, name: str, spec: Any) -> None:
         if not is_finite(spec):
