@@ -111,9 +111,10 @@ class _Assembly(_State):
                 co_v, main = S.vec([self.dependent_state(fe)]), 1.0
                 self.notes.append(f"{path} (nonlinear, derivative causality) reduced "
                                   f"through its inverse law")
-            dco = S.mtimes(S.jacobian(co_v, x), f_vec) + S.jacobian(co_v, S.vec([self.t]))
-            if S.depends_on(co_v, u_vec):
-                dco = dco + self._input_rate(fe, co_v)
+            j_co, dco_t = S.jacobian(co_v, x), S.jacobian(co_v, S.vec([self.t]))
+            if S.depends_on(co_v, u_vec):  # the inputs' rates belong with d/dt, not x'
+                dco_t = dco_t + self._input_rate(fe, co_v)
+            dco = S.mtimes(j_co, f_vec) + dco_t
             unknowns.append(z)
             res.append(z - main * S.entries(dco)[0])
             who.append(f"dependent storage {path}")
