@@ -10,8 +10,10 @@ from .compile import CompiledModel, compile_model
 from .draw import DrawingError, dot_available, draw_svg, to_graphviz
 from .elements import (
     CF,
+    CH,
     GY,
     IF,
+    IH,
     MGY,
     MTF,
     RF,
@@ -39,6 +41,7 @@ from .errors import (
     DerivativeCausalityError,
     DuplicateNameError,
     ExpressionError,
+    ModelEditError,
     ModelFileError,
     ModelValidationError,
     ParameterError,
@@ -62,12 +65,14 @@ from .simulate import (
 )
 
 __all__ = [
-    "CF", "IF", "RF", "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df", "Element", "I",
+    "CF", "CH", "IF", "IH", "RF", "GY", "MGY", "MSe", "MSf", "MTF", "TF", "C", "De", "Df",
+    "Element", "I",
     "One", "R",
     "Se", "Sf", "Zero", "make_element", "BondGraph", "flatten", "Causality",
     "assign_causality", "EquationSystem", "derive", "AlgebraicLoopError", "BondGraphError",
     "CausalityConflictError", "ConnectionError_", "DerivativeCausalityError",
-    "DuplicateNameError", "ExpressionError", "ModelFileError", "ModelValidationError",
+    "DuplicateNameError", "ExpressionError", "ModelEditError", "ModelFileError",
+    "ModelValidationError",
     "ParameterError", "SimulationError", "UnconnectedPortError", "UnknownElementError",
     "CompiledModel", "compile_model", "LinearModel", "linearize", "finite_difference_jacobians",
     "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",

@@ -47,6 +47,7 @@ import numpy as np
 
 from .errors import AlgebraicLoopError, ParameterError, UnknownElementError
 from .expr import casadi_backend, is_finite, parse
+from .input_rates import derivative_input
 
 __all__ = ["SignalInput", "InputPlan", "plan_inputs"]
 
@@ -411,8 +412,14 @@ def plan_inputs(model: Any, inputs: Mapping[str, Any] | None, t0: float, t1: flo
         raise ParameterError(f"input_dt must be a positive time, got {input_dt!r}",
                              parameter="input_dt")
     planner = _Planner(model, t0, t1, float(input_dt), dt_given, as_params)
+    rates = getattr(s, "derivative_inputs", {})
     for name in s.inputs:
-        planner.add(name, given.get(name, s.input_nominal.get(name, 0.0)))
+        if name in rates and name not in given:  # der(NAME): the derivative of NAME's spec
+            planner.items.append(derivative_input(s, planner.items, name, rates[name]))
+            planner.note("der", rates[name])
+            planner.why[name] = f"the time derivative of input {rates[name]}"
+        else:
+            planner.add(name, given.get(name, s.input_nominal.get(name, 0.0)))
     return planner.plan()
 
 

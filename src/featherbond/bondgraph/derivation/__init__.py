@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..causality import assign_causality
-from ..elements import FIELDS
+from ..elements import ENERGY_STORAGE, FIELDS
 from ..errors import ExpressionError, ParameterError
 from ..graph import BondGraph, FlatModel, flatten
 from .checks import _check_positive, rule_violated
@@ -42,13 +42,21 @@ from .symbolic import _CasadiSym
 from .system import EquationSystem, StateInfo
 
 
-def derive(graph: BondGraph | FlatModel) -> EquationSystem:
+def derive(graph: BondGraph | FlatModel, *, input_derivatives: bool = False
+           ) -> EquationSystem:
     """Assign causality and derive the explicit state equations of ``graph``.
 
     Parameters
     ----------
     graph : BondGraph
         The model (flattened internally).
+    input_derivatives : bool
+        Reduce dependent storage driven by an input (a C across an effort input, an I
+        behind a flow input) by taking the input's time derivative as one more input,
+        ``der(NAME)``; :func:`simulate` computes it from the input's spec (exact for an
+        expression of ``t``; 0 for a number; the slope of a sampled callable's
+        interpolant) unless ``der(NAME)`` is given too. Off by default: such a model is
+        then a :class:`DerivativeCausalityError` naming the element.
 
     Returns
     -------
@@ -63,6 +71,7 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
     flat = graph if isinstance(graph, FlatModel) else flatten(graph)
     caus = assign_causality(flat)
     d = _Derivation(flat, caus, _CasadiSym())
+    d.input_derivatives = bool(input_derivatives)
     d.run()
     ca = d.S.ca  # type: ignore[attr-defined]
     names = list(d.params)
@@ -73,6 +82,11 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
     source_power: dict[str, Any] = {}
     diss: dict[str, Any] = {}
     for fe in flat.elements.values():
+        if fe.kind in ENERGY_STORAGE:  # the energy audit uses H itself
+            storage_power[fe.path] = sum((d.sigma(fe.path, b) * d.bond_e[b] * d.bond_f[b]
+                                          for b in fe.ports), ca.SX(0))
+            energy[fe.path] = d.energy_of(fe)[0]
+            continue
         if fe.kind in FIELDS:
             power = sum((d.sigma(fe.path, b) * d.bond_e[b] * d.bond_f[b] for b in fe.ports),
                         ca.SX(0))
@@ -116,6 +130,7 @@ def derive(graph: BondGraph | FlatModel) -> EquationSystem:
         graph=graph if isinstance(graph, BondGraph) else None,
         input_nominal=dict(d.input_nominal),
         derived_params=list(d._derived_params),
+        notes=list(d.notes), input_derivatives=bool(input_derivatives),
     )
     _check_positive(sysm)
     return sysm

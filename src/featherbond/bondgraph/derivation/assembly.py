@@ -46,6 +46,7 @@ class _Assembly(_State):
         f_vec = S.vec([xdot[e] for e in order])
         u_vec = S.vec(list(self.inputs.values()))
         unknowns, res, who = self._loop_equations(x, f_vec, u_vec)
+        u_vec = S.vec(list(self.inputs.values()))  # with any der(NAME) inputs added
         self.loops = [who] if who else []
         outs = S.vec([v for _, v in outputs])
         be, bf = S.vec(bond_e), S.vec(bond_f)
@@ -71,9 +72,9 @@ class _Assembly(_State):
                 else:
                     xdot[fe.path] = self.sigma(fe.path, b) * self.get(("f", b))
         for fe in self.flat.elements.values():
-            if fe.kind in ("IF", "CF") and f"{fe.path}.1" in self.states:
+            if fe.kind in ("IF", "CF", "IH", "CH") and f"{fe.path}.1" in self.states:
                 for k, b in enumerate(fe.ports, 1):
-                    if fe.kind == "IF":
+                    if fe.kind in ("IF", "IH"):
                         xdot[f"{fe.path}.{k}"] = self.get(("e", b))
                     else:
                         xdot[f"{fe.path}.{k}"] = self.sigma(fe.path, b) * self.get(("f", b))
@@ -98,25 +99,56 @@ class _Assembly(_State):
         for path, z in self.dependent.items():
             fe = self.flat.elements[path]
             b = fe.ports[0]
+            main: Any
             if fe.kind == "I":
                 co = self.sigma(path, b) * self.get(("f", b))
-                main = self.element_param(fe, "inertance")
+                main = self.element_param(fe, "inertance") if fe.element.law is None else 1.0
             else:
                 co = self.get(("e", b))
-                main = self.element_param(fe, "capacitance")
+                main = self.element_param(fe, "capacitance") if fe.element.law is None \
+                    else 1.0
             co_v = S.vec([co])
-            if S.depends_on(co_v, u_vec):
-                raise DerivativeCausalityError(
-                    f"{fe.kind} {path} is in derivative causality and its "
-                    f"{'flow' if fe.kind == 'I' else 'effort'} depends on an input: reducing "
-                    f"it would need the input's time derivative", elements=[path])
+            if fe.element.law is not None:  # nonlinear: the state from the inverse law
+                co_v, main = S.vec([self.dependent_state(fe)]), 1.0
+                self.notes.append(f"{path} (nonlinear, derivative causality) reduced "
+                                  f"through its inverse law")
             j_co, dco_t = S.jacobian(co_v, x), S.jacobian(co_v, S.vec([self.t]))
+            if S.depends_on(co_v, u_vec):  # the inputs' rates belong with d/dt, not x'
+                dco_t = dco_t + self._input_rate(fe, co_v)
             dco = S.mtimes(j_co, f_vec) + dco_t
             unknowns.append(z)
             res.append(z - main * S.entries(dco)[0])
             who.append(f"dependent storage {path}")
             self._dep_terms.append((main, j_co, dco_t))
         return unknowns, res, who
+
+    def _input_rate(self, fe: Any, co_v: Any) -> Any:
+        """``d co/du * du/dt`` for a dependent storage element driven by inputs: each
+        input's derivative becomes an input ``der(NAME)`` (opt-in, see ``derive``)."""
+        S = self.S
+        path = fe.path
+        names = [n for n, sym in self.inputs.items()
+                 if not n.startswith("der(") and S.depends_on(co_v, S.vec([sym]))]
+        if not getattr(self, "input_derivatives", False):
+            raise DerivativeCausalityError(
+                f"{fe.kind} {path} is in derivative causality and its "
+                f"{'flow' if fe.kind == 'I' else 'effort'} depends on an input "
+                f"({', '.join(names)}): reducing it needs the input's time derivative; "
+                f"derive(..., input_derivatives=True) takes it as an input "
+                f"der({names[0]}), computed by simulate from the input's expression",
+                elements=[path])
+        total: Any = None
+        for n in names:
+            key = f"der({n})"
+            if key not in self.inputs:
+                self.inputs[key] = S.sym(key)
+                self.input_nominal[key] = 0.0
+                self.notes.append(f"{path} is driven by input {n}: its derivative is "
+                                  f"the input {key}")
+            du = S.vec([self.inputs[key]])
+            term = S.mtimes(S.jacobian(co_v, S.vec([self.inputs[n]])), du)
+            total = term if total is None else total + term
+        return total
 
     def _solve_loops(self, unknowns: list[Any], res: list[Any], who: list[str],
                      f_vec: Any = None) -> tuple[Any, Any]:

@@ -34,6 +34,8 @@ class _State:
     signal_memo: dict[str, Any]
     signal_visiting: set[str]
     inputs: dict[str, Any]
+    notes: list[str]
+    input_derivatives: bool
     states: dict[str, Any]
     state_info: list[StateInfo]
     field_memo: dict[str, list[Any]]
@@ -76,6 +78,9 @@ class _State:
         raise NotImplementedError
 
     def storage_output(self, fe: FlatElement, kind: str, sg: int) -> Any:  # pragma: no cover
+        raise NotImplementedError
+
+    def dependent_state(self, fe: FlatElement) -> Any:  # pragma: no cover - see bonds.py
         raise NotImplementedError
 
     def _own(self, fe: FlatElement) -> dict[str, Any]:  # pragma: no cover - see bonds.py
