@@ -416,7 +416,32 @@ class _EnergyStorage(Element):
 class CH(_EnergyStorage):
     """Compliance storage from its energy ``H(q1..qn)``: ``dq_k/dt = f_k``,
     ``e_k = dH/dq_k``. E.g. a hardening spring ``CH("s", "k*q**2/2 + a*q**4/4", k=1,
-    a=0.1)``."""
+    a=0.1)``.
+
+    Parameters
+    ----------
+    name : str
+        The element's name.
+    energy : str
+        The stored energy as an expression of its states (``q1 ... qn``, or ``q``
+        for a one-port), its own parameters and the component's names.
+    ports : int, default 1
+        Number of ports (and states).
+    initial : float or sequence of float, default 0
+        Initial states (one value for every port, or one per port).
+    doc : str, optional
+        A description.
+    **params
+        The energy's own parameters (numbers or expressions).
+
+    Raises
+    ------
+    ParameterError
+        For a bad port count, an empty energy, non-finite initial values or a parameter
+        named like a state.
+    ExpressionError
+        For an energy that is not a safe expression.
+    """
 
     KIND = "CH"
     STATE = "q"
@@ -424,7 +449,32 @@ class CH(_EnergyStorage):
 
 class IH(_EnergyStorage):
     """Inertia storage from its energy ``H(p1..pn)``: ``dp_k/dt = e_k``,
-    ``f_k = dH/dp_k``."""
+    ``f_k = dH/dp_k``.
+
+    Parameters
+    ----------
+    name : str
+        The element's name.
+    energy : str
+        The stored energy as an expression of its states (``p1 ... pn``, or ``p``
+        for a one-port), its own parameters and the component's names.
+    ports : int, default 1
+        Number of ports (and states).
+    initial : float or sequence of float, default 0
+        Initial states (one value for every port, or one per port).
+    doc : str, optional
+        A description.
+    **params
+        The energy's own parameters (numbers or expressions).
+
+    Raises
+    ------
+    ParameterError
+        For a bad port count, an empty energy, non-finite initial values or a parameter
+        named like a state.
+    ExpressionError
+        For an energy that is not a safe expression.
+    """
 
     KIND = "IH"
     STATE = "p"

@@ -70,7 +70,15 @@ class AlgebraicLoopError(BondGraphError):
 
 class ModelEditError(BondGraphError):
     """An edit (``disconnect``, ``remove``, ``swap``, ``expose``) that would leave the graph
-    broken: it is refused, the graph is left exactly as it was, and the message says why."""
+    broken: it is refused, the graph is left exactly as it was, and the message says why.
+
+    Parameters
+    ----------
+    message : str
+        What was refused and why.
+    elements, bonds : sequence of str, optional
+        The elements and bonds involved.
+    """
 
 
 class ParameterError(BondGraphError, ValueError):

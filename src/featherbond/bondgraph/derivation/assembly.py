@@ -192,7 +192,7 @@ class _Assembly(_State):
         if not rows or len(rows) >= n_z:
             return None
         other = [i for i in range(f_vec.numel()) if i not in set(rows)]
-        f0 = ca.substitute(f_vec, zv, ca.SX.zeros(n_z))
+        f0 = ca.substitute(f_vec, zv, ca.densify(ca.SX.zeros(n_z, 1)))
         J = ca.vertcat(*[m * j for m, j, _ in self._dep_terms])
         c = ca.vertcat(*[m * d for m, _, d in self._dep_terms])
         if other:
@@ -200,7 +200,7 @@ class _Assembly(_State):
         P = J[:, rows]
         FS = F[rows, :]
         fs = ca.solve(ca.SX.eye(len(rows)) - ca.mtimes(FS, P), f0[rows] + ca.mtimes(FS, c))
-        return c + ca.mtimes(P, fs)
+        return ca.densify(c + ca.mtimes(P, fs))
 
     def _check_regular(self, a: Any, who: list[str],
                        culprits: dict[str, list[str]] | None = None) -> None:
