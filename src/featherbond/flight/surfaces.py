@@ -22,11 +22,12 @@ strip at half its height), ``tail_arm`` behind the centre of mass.
 
 from __future__ import annotations
 
-from ..bondgraph import BondGraph, One
+from ..bondgraph import BondGraph
 from ..bondgraph.errors import ParameterError
-from ..uav.feather import feather, feather_coefficients
-from ..uav.multibody import body_ports, gravity_parameters, point_mass, turning_body
+from ..uav.feather import feather
+from ..uav.multibody import body_ports, gravity_parameters
 from ..uav.params import VehicleParameters
+from ..uav.wing import rigid_wing_body
 from .geometry import FlightGeometry
 from .strips import StripCoefficients, add_strip, lifting_line_slope
 
@@ -82,44 +83,16 @@ def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int =
         raise ParameterError(f"feathers = {feathers!r} must be a whole number >= 0",
                              parameter="feathers")
     geom = geom or FlightGeometry()
-    co = feather_coefficients(p, max(feathers, 1))
     g = BondGraph("strip_wing", doc=__doc__ or "")
     src = p.item
-    g.parameter("m_beam", p["wing.mass"], unit="kg", positive=True, source=src("wing.mass").source)
-    g.parameter("m_skel", p["feather.skeleton_mass"], unit="kg", positive=True,
-                source=src("feather.skeleton_mass").source)
-    g.parameter("m_feathers", feathers * co["moving_mass"], unit="kg",
-                source="derived: feathers per wing x (flap + stack + coil moving mass)")
-    g.parameter("m_w", "m_beam + m_skel + m_feathers", unit="kg",
-                source="derived: beam + GMS skeleton + feathers")
-    g.parameter("J_beam", p["wing.inertia"], unit="kg m^2", positive=True,
-                source=src("wing.inertia").source)
-    g.parameter("c", p["wing.chord"], unit="m", positive=True, source=src("wing.chord").source)
-    g.parameter("J_w", "J_beam*m_w/m_beam", unit="kg m^2",
-                source="derived: Table 2's beam inertia scaled with the carried mass")
-    g.parameter("J_span", "m_w*c**2/12", unit="kg m^2",
-                source="derived: a plate of chord c about its span axis")
-    g.parameter("l", co["wing_length"], unit="m", positive=True,
-                source="derived: span/2 - body.root_offset")
-    g.parameter("y_r", p["body.root_offset"], unit="m", source=src("body.root_offset").source)
-    g.parameter("d", "0.5*l", unit="m", source="derived: centre of mass of a uniform beam")
+    rigid_wing_body(g, p, side, feathers)
     g.parameter("x_w", geom.wing_ac_x, unit="m", source="flight geometry: wing_ac_x")
     g.parameter("i_w", geom.wing_incidence, unit="rad", source="flight geometry: wing_incidence")
     g.parameter("rho", p["flight.air_density"], unit="kg/m^3", positive=True,
                 source=src("flight.air_density").source)
-    g.parameter("side", float(side), unit="1", source="+1 left wing, -1 right wing")
-    g.parameter("theta", 0.0, unit="rad", source="set by the vehicle to the mechanism's angle")
     g.parameter("gms", 1.0, unit="1", source="1: the feathers' vents act; 0: held shut")
     g.parameter("a_f", p["feather.area_fraction"] if feathers else 0.0, unit="1",
                 source="feather.area_fraction (0 without feathers)")
-    gravity_parameters(g)
-    body_ports(g)
-    g.add(One("w"))
-    g.expose("hinge", "w")
-    turning_body(g, "rot", ("J_w", "J_span", "J_w + J_span"), q="theta", sigma="side",
-                 rate="w")
-    point_mass(g, "cg", "m_w", ("0", "side*(y_r + d*cos(theta))", "d*sin(theta)"),
-               dr=("0", "-side*d*sin(theta)", "d*cos(theta)"), rate="w")
     g.signal("n_up", "-side*sin(theta)*zb_y + cos(theta)*zb_z")
     wc = wing_coefficients(p, geom)
     n_vec = ("0", "-side*sin(theta)", "cos(theta)")

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,6 +32,7 @@ from ..bondgraph.errors import ParameterError
 from ..bondgraph.inputs import SignalInput
 from ..bondgraph.simulate import SimulationResult
 from ..uav import VehicleParameters, body, mechanism, motor
+from ..uav.vehicle import world_outputs
 from .geometry import FlightGeometry
 from .strips import LAGS
 from .surfaces import check_strips, strip_wing, tail
@@ -122,10 +123,6 @@ def build_flying_vehicle(params: VehicleParameters | None = None, feathers_per_w
     return g
 
 
-def _world(vec: Sequence[str], row: int) -> str:
-    return " + ".join(f"body.R{row}{k + 1}*({c})" for k, c in enumerate(vec))
-
-
 def _outputs(g: BondGraph, strips: int, with_tail: bool) -> None:
     """Body velocities, centre of mass, momentum, energy, loads (the uav vehicle's
     pattern, :func:`featherbond.uav.build_vehicle`)."""
@@ -135,49 +132,7 @@ def _outputs(g: BondGraph, strips: int, with_tail: bool) -> None:
     g.output("speed", "sqrt(body.vx.f**2 + body.vy.f**2 + body.vz.f**2)")
     g.output("alpha", "atan2(-body.vz.f, body.vx.f)")
     g.output("beta", "asin(body.vy.f/sqrt(body.vx.f**2 + body.vy.f**2 + body.vz.f**2 + 1e-12))")
-    parts: list[tuple[str, tuple[str, ...], tuple[str, ...]]] = [
-        ("body.m", ("0", "0", "0"), ("body.vx.f", "body.vy.f", "body.vz.f"))]
-    for side, _ in SIDES:
-        wg, mk = f"wing_{side}", f"mech_{side}"
-        parts.append((f"{wg}.m_w", ("0", f"{wg}.side*({wg}.y_r + {wg}.d*cos({wg}.theta))",
-                                    f"{wg}.d*sin({wg}.theta)"),
-                      tuple(f"{wg}.cg_v{c}.f" for c in "xyz")))
-        parts.append((f"{mk}.mr", ("0", f"{mk}.side*({mk}.y_m + {mk}.yg)",
-                                   f"{mk}.z_m + {mk}.xg"),
-                      tuple(f"{mk}.rod_v{c}.f" for c in "xyz")))
-    g.signal("M_total", " + ".join(m for m, _, _ in parts))
-    g.output("mass", "M_total")
-    rc = tuple("(" + " + ".join(f"({m})*({r[k]})" for m, r, _ in parts) + ")/M_total"
-               for k in range(3))
-    vc = tuple("(" + " + ".join(f"({m})*({v[k]})" for m, _, v in parts) + ")/M_total"
-               for k in range(3))
-    pos = ("body.xn", "body.yn", "body.zn")
-    for k, c in enumerate("xyz"):
-        g.output(f"cm_{c}", f"{pos[k]} + {_world(rc, k + 1)}")
-        g.output(f"cm_v{c}", _world(vc, k + 1))
-    h: list[list[str]] = []
-    for k in range(3):
-        i, j = (k + 1) % 3, (k + 2) % 3
-        terms = [f"(body.J{'xyz'[k]})*body.w{'xyz'[k]}.f"]
-        for m, r, v in parts:
-            terms.append(f"({m})*((({r[i]}) - ({rc[i]}))*(({v[j]}) - ({vc[j]}))"
-                         f" - (({r[j]}) - ({rc[j]}))*(({v[i]}) - ({vc[i]})))")
-        h.append(terms)
-    for s, _ in SIDES:
-        w = f"wing_{s}"
-        cth, sth = f"cos({w}.theta)", f"{w}.side*sin({w}.theta)"
-        hx, hy, hz = (f"{w}.rot_J{c}.f*({jj})" for c, jj in
-                      (("x", f"{w}.J_w"), ("y", f"{w}.J_span"), ("z", f"{w}.J_w + {w}.J_span")))
-        h[0].append(hx)
-        h[1].append(f"{cth}*{hy} - {sth}*{hz}")
-        h[2].append(f"{sth}*{hy} + {cth}*{hz}")
-        for spin, jj in ((f"motor_{s}.rotor_J", f"motor_{s}.Jr"),
-                         (f"mech_{s}.crank_body_J", f"mech_{s}.Jc"),
-                         (f"mech_{s}.rod_rot_J", f"mech_{s}.Jrod")):
-            h[0].append(f"({jj})*{spin}.f")
-    for k, c in enumerate("xyz"):
-        g.output(f"H_{c}", _world(tuple(" + ".join(t) for t in h), k + 1))
-    g.output("E_pot", "body.g_n*M_total*cm_z")
+    world_outputs(g)  # mass, centre of mass, its velocity, angular momentum, E_pot
     power = ["wing_l.aero_power", "wing_r.aero_power"] + (["tail.aero_power"] if with_tail else [])
     g.output("aero_power", " + ".join(power))
     # aerodynamic force along body z: each wing strip's normal force times n_z = cos(theta)

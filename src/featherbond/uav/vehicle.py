@@ -78,7 +78,7 @@ def build_vehicle(params: VehicleParameters | None = None, feathers_per_wing: in
             g.connect(f"mech_{s}.{port}", f"body.{port}", name=f"{port}_k{s}")
         for port in ("roll", "pitch", "yaw"):
             g.connect(f"motor_{s}.{port}", f"body.{port}", name=f"{port}_m{s}")
-    _world_outputs(g, feathers_per_wing)
+    world_outputs(g)
     return g
 
 
@@ -87,8 +87,16 @@ def _world(vec: Sequence[str], row: int) -> str:
     return " + ".join(f"body.R{row}{k + 1}*({c})" for k, c in enumerate(vec))
 
 
-def _world_outputs(g: BondGraph, n: int) -> None:
-    """Centre of mass, its velocity, angular momentum, potential energy, sample points."""
+def world_outputs(g: BondGraph) -> None:
+    """The whole vehicle's outputs in the world frame, added to ``g``: its mass ``mass``,
+    centre of mass ``cm_x cm_y cm_z`` and its velocity ``cm_vx ...``, the angular momentum
+    about it ``H_x H_y H_z`` and the potential energy ``E_pot``.
+
+    ``g`` is a vehicle graph with the instances of :func:`build_vehicle` (``body``,
+    ``wing_l``/``wing_r`` with their ``cg`` point mass and ``rot`` turning body,
+    ``mech_*`` with ``rod``, ``crank_body`` and ``rod_rot``, ``motor_*`` with ``rotor``);
+    the flying vehicle (:mod:`featherbond.flight`) has the same parts.
+    """
     # (mass, position r in body axes, velocity of the part's centre of mass in body axes)
     parts: list[tuple[str, tuple[str, ...], tuple[str, ...]]] = [
         ("body.m", ("0", "0", "0"), ("body.vx.f", "body.vy.f", "body.vz.f"))]

@@ -75,47 +75,14 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0,
     co = feather_coefficients(p, max(feathers, 1))
     fdef = (feather if feather_variant == "graph" else feather_printed)(p, feathers)
     g = BondGraph("wing", doc=__doc__ or "")
-    src = p.item
-    g.parameter("m_beam", p["wing.mass"], unit="kg", positive=True, source=src("wing.mass").source)
-    g.parameter("m_skel", p["feather.skeleton_mass"], unit="kg", positive=True,
-                source=src("feather.skeleton_mass").source)
-    g.parameter("m_feathers", feathers * co["moving_mass"], unit="kg",
-                source="derived: feathers per wing x (flap + stack + coil moving mass)")
-    g.parameter("m_w", "m_beam + m_skel + m_feathers", unit="kg",
-                source="derived: beam + GMS skeleton + feathers")
-    g.parameter("J_beam", p["wing.inertia"], unit="kg m^2", positive=True,
-                source=src("wing.inertia").source)
-    g.parameter("c", p["wing.chord"], unit="m", positive=True, source=src("wing.chord").source)
-    g.parameter("J_w", "J_beam*m_w/m_beam", unit="kg m^2",
-                source="derived: Table 2's beam inertia about the flap axis through the "
-                       "centre of mass, scaled with the carried mass")
-    g.parameter("J_span", "m_w*c**2/12", unit="kg m^2",
-                source="derived: a plate of chord c about its span axis")
-    g.parameter("l", co["wing_length"], unit="m", positive=True,
-                source="derived: span/2 - body.root_offset")
-    g.parameter("y_r", p["body.root_offset"], unit="m", source=src("body.root_offset").source)
+    rigid_wing_body(g, p, side, feathers)
     g.parameter("k_w", co["k_w"], unit="kg/m", positive=True,
                 source="derived: 0.5 rho C_N S (flat-plate normal force)")
-    g.parameter("d", "0.5*l", unit="m", source="derived: the centre of mass of a uniform "
-                "beam, l/2 from the hinge")
     g.parameter("x1", "0.5*l", unit="m", source="derived: the paper's x1, the aerodynamic "
                 "centre of a uniform load on a rectangular wing, l/2 from the hinge")
-    g.parameter("side", float(side), unit="1", source="+1 left wing, -1 right wing")
-    g.parameter("theta", 0.0, unit="rad", source="set by the vehicle to the mechanism's angle")
     g.parameter("gms", 1.0, unit="1", source="1: the feathers' vents act; 0: held shut")
-    gravity_parameters(g)
     g.input("gust", 0.0, unit="m/s")
     g.signal("gust_w", "gust")
-    body_ports(g)
-    g.add(One("w"))
-    g.expose("hinge", "w")
-    # the turning body first: where the wing alone carries the flap's state (a harness
-    # driving its hinge by a torque), SCAP then picks the flap-axis inertia, whose modulus
-    # never vanishes, rather than a centre-of-mass component that is singular at theta = 0
-    turning_body(g, "rot", ("J_w", "J_span", "J_w + J_span"), q="theta", sigma="side",
-                 rate="w")
-    point_mass(g, "cg", "m_w", ("0", "side*(y_r + d*cos(theta))", "d*sin(theta)"),
-               dr=("0", "-side*d*sin(theta)", "d*cos(theta)"), rate="w")
     # the aerodynamic load at the aerodynamic centre
     g.signal("n_up", "-side*sin(theta)*zb_y + cos(theta)*zb_z")  # n . (world up)
     g.add(MSf("gust_src", "gust*n_up"))
@@ -155,3 +122,46 @@ def wing(p: VehicleParameters, side: int, feathers: int = 0,
     g.output("load", "aero.e")
     g.output("incidence", "atan2(R_aero.f, -v_t)")
     return g
+
+
+def rigid_wing_body(g: BondGraph, p: VehicleParameters, side: int, feathers: int) -> None:
+    """The wing as a rigid body on the torso, added to ``g``: its mass and inertia
+    parameters (beam + GMS skeleton + feathers' moving masses; ``m_w``, ``J_w``, ``J_span``,
+    ``l``, ``y_r``, ``d``, ``side``, ``theta``), gravity, the six body ports, the hinge
+    1-junction ``w`` (port ``hinge``), the turning body ``rot`` and the point mass ``cg``.
+    Shared by this wing and the strip wing of :mod:`featherbond.flight`."""
+    co = feather_coefficients(p, max(feathers, 1))
+    src = p.item
+    g.parameter("m_beam", p["wing.mass"], unit="kg", positive=True, source=src("wing.mass").source)
+    g.parameter("m_skel", p["feather.skeleton_mass"], unit="kg", positive=True,
+                source=src("feather.skeleton_mass").source)
+    g.parameter("m_feathers", feathers * co["moving_mass"], unit="kg",
+                source="derived: feathers per wing x (flap + stack + coil moving mass)")
+    g.parameter("m_w", "m_beam + m_skel + m_feathers", unit="kg",
+                source="derived: beam + GMS skeleton + feathers")
+    g.parameter("J_beam", p["wing.inertia"], unit="kg m^2", positive=True,
+                source=src("wing.inertia").source)
+    g.parameter("c", p["wing.chord"], unit="m", positive=True, source=src("wing.chord").source)
+    g.parameter("J_w", "J_beam*m_w/m_beam", unit="kg m^2",
+                source="derived: Table 2's beam inertia about the flap axis through the "
+                       "centre of mass, scaled with the carried mass")
+    g.parameter("J_span", "m_w*c**2/12", unit="kg m^2",
+                source="derived: a plate of chord c about its span axis")
+    g.parameter("l", co["wing_length"], unit="m", positive=True,
+                source="derived: span/2 - body.root_offset")
+    g.parameter("y_r", p["body.root_offset"], unit="m", source=src("body.root_offset").source)
+    g.parameter("d", "0.5*l", unit="m", source="derived: the centre of mass of a uniform "
+                "beam, l/2 from the hinge")
+    g.parameter("side", float(side), unit="1", source="+1 left wing, -1 right wing")
+    g.parameter("theta", 0.0, unit="rad", source="set by the vehicle to the mechanism's angle")
+    gravity_parameters(g)
+    body_ports(g)
+    g.add(One("w"))
+    g.expose("hinge", "w")
+    # the turning body first: where the wing alone carries the flap's state (a harness
+    # driving its hinge by a torque), SCAP then picks the flap-axis inertia, whose modulus
+    # never vanishes, rather than a centre-of-mass component that is singular at theta = 0
+    turning_body(g, "rot", ("J_w", "J_span", "J_w + J_span"), q="theta", sigma="side",
+                 rate="w")
+    point_mass(g, "cg", "m_w", ("0", "side*(y_r + d*cos(theta))", "d*sin(theta)"),
+               dr=("0", "-side*d*sin(theta)", "d*cos(theta)"), rate="w")
