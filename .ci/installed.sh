@@ -35,6 +35,8 @@ import sys, tomllib, tomli_w
 spec = tomllib.load(open(sys.argv[1], "rb"))       # the example study, made small
 spec["study"]["name"] = "small"
 spec["fixed"]["t_end"] = 0.5
+spec["fixed"]["gust_start"] = 0.1  # the gust arrives within the short run
+spec["fixed"]["warm_up_s"] = 4.0
 spec["vary"] = {"feathers_per_wing": [0, 2], "gust_amplitude": [25.0]}
 open(sys.argv[2], "wb").write(tomli_w.dumps(spec).encode())
 PYEOF
@@ -61,6 +63,9 @@ run "$V/python" -m featherbond model dc_motor.toml --equations --t-end 1 --linea
 [ -s ss.npz ] || fail "model wrote no ss.npz"
 run "$V/featherbond" sweep small.toml --out sweep --workers 1 --no-progress
 [ -s sweep/report.html ] && [ -s sweep/results.parquet ] || fail "sweep wrote no report"
+"$V/python" -c "import pandas as pd, sys; df = pd.read_parquet('sweep/results.parquet'); \
+sys.exit(0 if len(df) == 2 and (df['status'] == 'ok').all() else 1)" \
+    || fail "a case of the small sweep failed (sweep/results.parquet)"
 if command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1; then
   # the FMU export compiles the packaged C sources and FMI headers
   run "$V/featherbond" fmu dc_motor.toml --out dc_motor.fmu

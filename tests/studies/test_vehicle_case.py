@@ -46,3 +46,9 @@ def test_best_feathers_finds_maximum_and_knee():
     rows = {r["gust_amplitude"]: r for r in best_feathers(df)}
     assert rows[25.0]["best_feathers"] == 4 and rows[25.0]["knee_feathers"] == 2
     assert rows[15.0]["best_feathers"] == 4 and rows[15.0]["knee_feathers"] == 4
+
+
+def test_vehicle_case_without_feathers_mitigates_nothing():
+    out = gust_case({"feathers_per_wing": 0, "t_end": 1.0, "gust_start": 0.2, "warm_up_s": 2.0})
+    assert out["mitigation_pct"] == 0.0 and out["load_mitigation_pct"] == 0.0
+    assert out["peak_load_N"] > 1.0  # the gust did load the wing

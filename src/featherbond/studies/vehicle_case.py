@@ -179,6 +179,9 @@ def gust_case(params: Mapping[str, Any]) -> dict[str, float]:
     out["peak_coil_current_A"] = max(currents) if currents else 0.0
     out["coil_power_peak_W"] = max(powers) if powers else 0.0
     out["gms_energy_J"] = energy
+    if per_wing == 0 and bool(params.get("baseline", True)):
+        # no feathers: nothing to mitigate (the vehicle is its own baseline)
+        out["mitigation_pct"] = out["load_mitigation_pct"] = 0.0
     if baseline:
         r0, ref0 = runs[0.0]
         z0, _ = _deviation(r0, ref0, "cm_z")
