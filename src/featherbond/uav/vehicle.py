@@ -335,6 +335,7 @@ class Vehicle:
             raise ParameterError(f"field must be a gust field (with casadi(x, y, t)), got "
                                  f"{type(field).__name__}", parameter="field")
         out: dict[str, SignalInput] = {}
+        y0 = self.model.output(self.system.x0)  # the stations' initial places, once
         for s in wings:
             if s not in ("l", "r"):
                 raise ParameterError(f"wing {s!r}: choose 'l' or 'r'", parameter="wings")
@@ -346,7 +347,7 @@ class Vehicle:
                 xs, ys = f"{w}.{tag}_xn", f"{w}.{tag}_yn"
                 # breakpoints in time for a station at its initial lateral place flying at
                 # the field's speed: approximate (the solver's step bound covers the rest)
-                y_nom = float(self.model.output(self.system.x0)[self.system.outputs.index(ys)])
+                y_nom = float(y0[self.system.outputs.index(ys)])
                 out[f"{w}.{inp}"] = SignalInput(
                     _FieldAt(field, xs, ys), reads=(xs, ys),
                     breakpoints=field.time_breakpoints(0.0, y_nom, jumps_only=True),
