@@ -54,6 +54,7 @@ from .graph import BondGraph, flatten
 from .inputs import SignalInput
 from .io import dump_model, load_model, loads, save_model
 from .linearize import LinearModel, finite_difference_jacobians, linearize
+from .sampled import SampledFeedback, simulate_sampled
 from .simulate import (
     SOLVERS,
     EnergyAudit,
@@ -76,6 +77,6 @@ __all__ = [
     "ParameterError", "SimulationError", "UnconnectedPortError", "UnknownElementError",
     "CompiledModel", "compile_model", "LinearModel", "linearize", "finite_difference_jacobians",
     "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",
-    "simulate", "DrawingError", "dot_available", "draw_svg", "to_graphviz", "dump_model",
+    "simulate", "SampledFeedback", "simulate_sampled", "DrawingError", "dot_available", "draw_svg", "to_graphviz", "dump_model",
     "load_model", "save_model", "SignalInput", "UndeclaredInputWarning", "loads",
 ]

@@ -146,6 +146,8 @@ class InputPlan:
     #: values: a run changes them without changing the equations
     num_syms: Any = None
     num_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the input each of ``num_values`` belongs to
+    num_names: tuple[str, ...] = ()
     #: the structure of the inputs (what the equations look like), or ``None`` when it
     #: cannot be told cheaply: equal keys give equal equations
     key: tuple | None = None
@@ -440,6 +442,7 @@ class _Planner:
         self.shared: dict[int, tuple[Any, list[float], float, str]] = {}
         self.num_syms: list[Any] = []
         self.num_vals: list[float] = []
+        self.num_names: list[str] = []
         self.key: list[Any] | None = []
 
     def note(self, *part: Any) -> None:
@@ -470,6 +473,7 @@ class _Planner:
             sym = ca.SX.sym(f"input_{name}")
             self.num_syms.append(sym)
             self.num_vals.append(float(spec))
+            self.num_names.append(name)
             self.items.append(sym)
             self.note("num")
         else:
@@ -597,4 +601,4 @@ class _Planner:
         merged = self.jumps(expr, syms, merged)
         return InputPlan(expr, np.asarray(merged, dtype=float), self.step, reads, self.why,
                          syms, np.asarray(self.num_vals, dtype=float),
-                         None if self.key is None else tuple(self.key))
+                         tuple(self.num_names), None if self.key is None else tuple(self.key))

@@ -21,7 +21,7 @@ real root the roll subsidence, the slowest the spiral.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -96,8 +96,9 @@ def trim_model(fv: FlyingVehicle, vents: str = "shut") -> CompiledModel:
     return fv.model.with_params({k: 0.0 if vents == "shut" else 1.0 for k in gms})
 
 
-def _trim_functions(fv: FlyingVehicle, speed: float,
-                    m: CompiledModel) -> tuple[ca.Function, list[int], int]:
+def _trim_functions(fv: FlyingVehicle, speed: float, m: CompiledModel,
+                    fixed: Mapping[str, float] | None = None
+                    ) -> tuple[ca.Function, list[int], int]:
     sysm = fv.system
     states = sysm.states
     held = [i for i, s in enumerate(states) if s in FREE or s.startswith("x_mech_")]
@@ -111,13 +112,46 @@ def _trim_functions(fv: FlyingVehicle, speed: float,
     u = ca.SX(ca.DM(sysm.u0))
     for s in ("motor_l.V", "motor_r.V"):
         u[sysm.inputs.index(s)] = 0.0
+    for name, value in (fixed or {}).items():
+        u[sysm.inputs.index(name)] = float(value)
     u[ui] = z[-1]
     pv = ca.DM(m.param_values)
     f = m.f(xs, u, 0.0, pv)
     y = m.g(xs, u, 0.0, pv)
-    res = ca.vertcat(f[keep], y[sysm.outputs.index("speed")] - speed)
+    inv = feather_invariants(fv, xs) - feather_invariants(fv, x0)
+    res = ca.vertcat(f[keep], y[sysm.outputs.index("speed")] - speed, inv)
     F = ca.Function("trim_res", [z], [res, ca.jacobian(res, z), xs, u])
     return F, keep, ui
+
+
+def feather_invariants(fv: FlyingVehicle, x: Any) -> Any:
+    """The two conserved quantities of every feather, stacked (a CasADi column).
+
+    Each feather's junction structure conserves, whatever the forces,
+    ``q_spring + q_pzt_spring - n_l q_coil_spring`` (the linkage's assembly: the flap's
+    travel through the linkage is shared by the spring and the stack) and
+    ``n_p q_pzt_spring - q_pzt_cap - xi / R_p`` (the charge balance of the PZT's node:
+    zero when the controller's integrator starts consistent with the stack, which makes
+    its deflection estimate exact). Their Jacobian rows are the feathers' two neutral
+    directions (the two zero eigenvalues per feather); a trim holds them at their
+    initial values, so that the feathers' equilibrium is the physical one and not a
+    member of the family that differs from it by an inconsistent estimator.
+    """
+    sysm, pv = fv.system, dict(zip(fv.model.params, fv.model.param_values, strict=True))
+    st = sysm.states
+    rows = []
+    for side in ("l", "r"):
+        for i in range(1, fv.feathers_per_wing + 1):
+            pre = f"wing_{side}.f{i}"
+
+            def q(kind: str, name: str, pre: str = pre) -> Any:
+                return x[st.index(f"{kind}_{pre}.{name}")]
+
+            rows.append(q("q", "spring") + q("q", "pzt_spring")
+                        - pv[f"{pre}.n_l"] * q("q", "coil_spring"))
+            rows.append(pv[f"{pre}.n_p"] * q("q", "pzt_spring") - q("q", "pzt_cap")
+                        - q("x", "xi") / pv[f"{pre}.R_p"])
+    return ca.vertcat(*rows) if rows else ca.DM(0, 1)
 
 
 def _initial_guess(fv: FlyingVehicle, speed: float, alpha: float,
@@ -153,7 +187,8 @@ def state_at(fv: FlyingVehicle, velocity: Sequence[float],
 
 def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: float = 0.12,
                gamma_guess: float = -0.12, elevator_guess: float = 0.0, tol: float = 1e-10,
-               max_iter: int = 60, vents: str = "shut") -> TrimResult:
+               max_iter: int = 60, vents: str = "shut",
+               inputs: Mapping[str, float] | None = None) -> TrimResult:
     """Solve steady gliding at ``speed`` (default :data:`GLIDE_SPEED`).
 
     Parameters
@@ -170,6 +205,10 @@ def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: fl
     vents : {"shut", "active"}
         ``"shut"`` (default): the feathers closed (``gms = 0``), as a held glide is
         trimmed; ``"active"``: their vents act (the trim then also balances their opening).
+    inputs : mapping, optional
+        Input name -> value held during the trim (e.g. the feathers' bias currents
+        ``wing_l.f1.i_cmd``); every other input but the elevator keeps its nominal value
+        (the motors 0 V).
 
     Returns
     -------
@@ -179,7 +218,9 @@ def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: fl
     Raises
     ------
     ParameterError
-        For a vehicle that is not gliding, has no tail input, or a non-positive speed.
+        For a vehicle that is not gliding, has no tail input, a non-positive speed, or
+        ``inputs`` naming an input the vehicle does not have (or the elevator, which the
+        trim solves for).
     """
     if fv.mode != "glide":
         raise ParameterError("glide_trim needs a vehicle built with mode='glide'",
@@ -190,8 +231,14 @@ def glide_trim(fv: FlyingVehicle, speed: float | None = None, *, alpha_guess: fl
     v = GLIDE_SPEED if speed is None else float(speed)
     if not math.isfinite(v) or v <= 0:
         raise ParameterError(f"speed = {speed!r} must be positive", parameter="speed")
+    for name, value in (inputs or {}).items():
+        if name not in fv.system.inputs or name == "tail.elevator":
+            raise ParameterError(f"inputs: {name!r} is not an input the trim can hold "
+                                 f"(the vehicle's inputs, less the elevator)", parameter=name)
+        if not math.isfinite(float(value)):
+            raise ParameterError(f"inputs: {name} = {value!r} must be finite", parameter=name)
     model = trim_model(fv, vents)
-    F, keep, ui = _trim_functions(fv, v, model)
+    F, keep, ui = _trim_functions(fv, v, model, inputs)
     x = _initial_guess(fv, v, alpha_guess, gamma_guess)
     z = np.concatenate([x[keep], [elevator_guess]])
     col = np.concatenate([fv.atol(1.0)[keep], [1.0]])
