@@ -514,6 +514,28 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--t-end", type=float, default=3.0, help="gust response duration, s")
     fl.add_argument("--lag", choices=("wagner", "kuessner", "none"), default="wagner")
     fl.set_defaults(func=cmd_fly)
+
+    ct_ = sub.add_parser("control", help="design gust-load alleviation controllers; compare "
+                                         "them on the nonlinear vehicle; write control.json",
+                         description="LQR, H2 and a hybrid designed on the linearized gliding "
+                                     "trim, run as digital controllers on the nonlinear "
+                                     "flying vehicle in 1-cosine gusts, against the passive "
+                                     "GMS and the vents held shut (see docs/control.md).")
+    ct_.add_argument("--out", "-o", type=Path, required=True, metavar="DIR")
+    ct_.add_argument("--design", choices=("lqr", "h2", "hybrid", "all"), default="all")
+    ct_.add_argument("--controller", metavar="FILE.toml", default=None,
+                     help="controller file (default: the packaged control/data/default.toml)")
+    ct_.add_argument("--amplitudes", type=float, nargs="+", default=None, metavar="A",
+                     help="gust amplitudes, m/s (default 1 5 10 15 20 25)")
+    ct_.add_argument("--workers", type=int, default=2, help="Dask workers (default 2)")
+    ct_.add_argument("--scheduler", default=None,
+                     help="'serial', or the address of a Dask scheduler (default: a local "
+                          "cluster of --workers)")
+    ct_.add_argument("--no-robustness", action="store_true",
+                     help="skip the +-30 %% robustness study")
+    ct_.add_argument("--no-comparison", action="store_true",
+                     help="only the designs' linear facts (no nonlinear runs)")
+    ct_.set_defaults(func=cmd_control)
     return ap
 
 
@@ -554,6 +576,111 @@ def cmd_fly(args: argparse.Namespace) -> int:
     print(f"wrote {out / 'flight.json'} and {index}  ({time.perf_counter() - t0:.1f} s)")
     ok = (data.get("trim") or data.get("orbit") or {}).get("status") == "converged"
     return 0 if ok else 1
+
+
+def cmd_control(args: argparse.Namespace) -> int:
+    import json
+
+    from .control import CONFIGURATIONS, load_spec
+    from .control import closedloop as cl
+    from .control.analysis import finite, linear_facts, robustness
+    from .control.design import design_h2, design_hybrid, design_lqr
+    from .control.plant import design_plant
+    from .report.control import write_control_report
+    from .studies.control_study import AMPLITUDES, comparison_table, run_comparison
+
+    t0 = time.perf_counter()
+    spec = load_spec(args.controller)
+    plant = design_plant(spec)
+    t1 = time.perf_counter()
+    wanted = ["lqr", "h2", "hybrid"] if args.design == "all" else [args.design]
+    made: dict[str, Any] = {}
+    if "lqr" in wanted or "hybrid" in wanted:
+        made["lqr"] = design_lqr(plant)
+    if "h2" in wanted or "hybrid" in wanted:
+        made["h2"] = design_h2(plant)
+    if "hybrid" in wanted:
+        made["hybrid"] = design_hybrid(plant, made["lqr"], made["h2"])
+    designs = {k: made[k] for k in wanted}
+    t2 = time.perf_counter()
+    print(f"design plant: {plant.n_kept} -> {plant.n_minimal} states, {len(plant.inputs)} "
+          f"inputs, {len(plant.measured)} outputs ({t1 - t0:.1f} s); designs "
+          f"{', '.join(designs)} ({t2 - t1:.1f} s)")
+    facts = linear_facts(plant, designs)
+    for name, f in facts.items():
+        print(f"  {name}: closed-loop max Re {f['closed_loop_max_real']:+.4g} 1/s"
+              + (f", disk margin (loop at a time) "
+                 f"{f['margins']['disk_margin_loop_at_a_time']:.3g}" if f.get("margins") else ""))
+    rob = [] if args.no_robustness else robustness(plant, designs)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows: list[dict[str, Any]] = []
+    series: dict[str, Any] = {}
+    amps = tuple(args.amplitudes) if args.amplitudes else AMPLITUDES
+    configs = [c for c in CONFIGURATIONS if c in ("no_gms", "passive") or c in designs]
+    t3 = time.perf_counter()
+    if not args.no_comparison:
+        summary = run_comparison(out, controller=args.controller, amplitudes=amps,
+                                 configs=configs, n_workers=args.workers,
+                                 scheduler=args.scheduler)
+        print(summary)
+        rows = comparison_table(summary.results).to_dict("records")
+        a_show = 10.0 if 10.0 in amps else amps[len(amps) // 2]
+        st = cl.starts(plant)
+        series = {"t": {}, "root": {}, "amplitude": a_show}
+        for c in configs:
+            res, _ = cl.run(plant, st[c], designs.get(c), a_show)
+            o = plant.vehicle.system.outputs
+            series["t"][c] = res.t
+            series["root"][c] = res["root_moment_l"] - st[c].y0[o.index("root_moment_l")]
+    t4 = time.perf_counter()
+
+    def at(cfg: str, amp: float, key: str) -> Any:
+        for r in rows:
+            if r["config"] == cfg and r["amplitude"] == amp:
+                v = r.get(key)
+                return None if v is None or (isinstance(v, float) and v != v) else v
+        return None
+
+    summary_json: dict[str, Any] = {}
+    for cfg in ["passive", *designs]:
+        f = facts["passive" if cfg == "passive" else cfg]
+        powers = [r["actuator_power_peak_W"] for r in rows if r["config"] == cfg]
+        summary_json[cfg] = {
+            "closed_loop_max_real": f["closed_loop_max_real"],
+            "sampled_max_abs": f["sampled_max_abs"],
+            "load_reduction_pct": {"10": at(cfg, 10.0, "load_reduction_pct"),
+                                   "20": at(cfg, 20.0, "load_reduction_pct")},
+            "settling_s": {"10": at(cfg, 10.0, "settling_s"),
+                           "20": at(cfg, 20.0, "settling_s")},
+            "actuator_power_peak_W": max(powers) if powers else None,
+            "margins": f.get("margins"),
+            "lqr_cost": f.get("lqr_cost"),
+            **{k: f[k] for k in ("h2_norm_observer", "h2_norm_h2syn", "margins_low_gust",
+                                 "lqr_cost_riccati") if k in f},
+        }
+    data = {
+        "design_point": spec.design_point, "controller_file": spec.source,
+        "sample_rate_Hz": spec.sample_rate_hz, "inputs": plant.inputs,
+        "measured": plant.measured, "performance": plant.performance,
+        "n_kept": plant.n_kept, "n_minimal": plant.n_minimal,
+        "bias_current_A": plant.bias_current_A, "bias_power_W": plant.bias_power_W,
+        "trim": plant.trim.as_dict(), "designs": summary_json,
+        "comparison": rows, "robustness": rob,
+        "timings_s": {"plant": t1 - t0, "designs": t2 - t1, "comparison": t4 - t3},
+        "controller": spec.as_dict(),
+    }
+    data = finite(data)
+    (out / "control.json").write_text(json.dumps(data, indent=2, default=float),
+                                      encoding="utf-8")
+    index = write_control_report(data, series, out,
+                                 command="featherbond " + " ".join(getattr(args, "argv", [])))
+    for cfg, d in summary_json.items():
+        print(f"  {cfg}: load reduction at 10 / 20 m/s {d['load_reduction_pct']['10']} / "
+              f"{d['load_reduction_pct']['20']} %")
+    print(f"wrote {out / 'control.json'} and {index}  ({time.perf_counter() - t0:.1f} s)")
+    bad = [r for r in rows if r.get("status") != "ok" or r.get("ok") != 1.0]
+    return 1 if bad else 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

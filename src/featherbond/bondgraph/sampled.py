@@ -3,9 +3,10 @@
 A :class:`SampledFeedback` reads the model's states and outputs at the sample instants
 ``t0, t0 + T, t0 + 2T, ...`` and sets the values of some of its inputs, which are then
 held constant until the next sample (a zero-order hold). Between samples the model is
-integrated by CVODES (BDF, exact sparse Jacobian) on one time-shifted integrator, built
-once and reused for every sample interval of the same length, so a run of thousands of
-samples costs thousands of solver restarts, not thousands of integrator constructions.
+integrated by CVODES (BDF, exact sparse Jacobian) on one integrator in normalized time
+(``t = a + h tau``, ``tau`` in ``[0, 1]``, the interval's start and length as parameters),
+built once and reused for every interval, so a run of thousands of samples costs
+thousands of solver restarts, not thousands of integrator constructions.
 
 Rules of the law ``law(t, x, y) -> values``:
 
@@ -149,25 +150,21 @@ def simulate_sampled(model: CompiledModel, t_span: Sequence[float], feedback: Sa
     atol_in = np.asarray(atol, dtype=float)
     prep = _prepare(s, plan, atol_in, None)
     scale = prep.scale if prep.scale is not None else np.ones(s.n_states)
-    # the shifted integrator: t = a + tau, one per interval length
-    a_sym, tau = ca.SX.sym("shift"), ca.SX.sym("tau")
-    ode = ca.substitute(prep.ode, s.t, a_sym + tau)
-    p_all = ca.vertcat(prep.p, a_sym)
+    # one integrator for every interval: normalized time tau in [0, 1], t = a + h tau,
+    # dx/dtau = h f(x, a + h tau)
+    a_sym, h_sym, tau = ca.SX.sym("shift"), ca.SX.sym("length"), ca.SX.sym("tau")
+    ode = h_sym * ca.substitute(prep.ode, s.t, a_sym + h_sym * tau)
+    p_all = ca.vertcat(prep.p, a_sym, h_sym)
     step = min(plan.max_step, float(max_step) if max_step is not None else math.inf)
     opts: dict[str, Any] = {"abstol": prep.atol, "reltol": float(rtol),
                             "max_num_steps": int(max_steps), "linear_solver": "csparse",
                             "newton_scheme": "direct"}
     if math.isfinite(step):
-        opts["max_step_size"] = step
-    integrators: dict[float, Any] = {}
-
-    def integrator(h: float) -> Any:
-        key = round(h, 12)
-        if key not in integrators:
-            integrators[key] = ca.integrator("sampled", "cvodes",
-                                             {"x": prep.x, "p": p_all, "ode": ode, "t": tau},
-                                             0.0, [h], opts)
-        return integrators[key]
+        # in tau the bound is step / h; for the sample period h = T (a shorter interval
+        # split by a breakpoint then gets a tighter bound than needed, never a looser one)
+        opts["max_step_size"] = step / feedback.period
+    solver = ca.integrator("sampled", "cvodes", {"x": prep.x, "p": p_all, "ode": ode,
+                                                 "t": tau}, 0.0, [1.0], opts)
 
     yfun = ca.Function("y", [s.x, s.t, prep.p], [ca.substitute(s.y, s.u, plan.expr)])
     ufun = ca.Function("u", [s.x, s.t, prep.p], [plan.expr])
@@ -202,10 +199,10 @@ def simulate_sampled(model: CompiledModel, t_span: Sequence[float], feedback: Sa
                 break
             held = vals
             p_num[where] = held
-        pv = np.concatenate([model.param_values, p_num, [a, b][:prep.n_seg], [a]])
-        us.append(np.asarray(ufun(x, a, pv[:-1])).ravel())
+        pv = np.concatenate([model.param_values, p_num, [a, b][:prep.n_seg], [a, b - a]])
+        us.append(np.asarray(ufun(x, a, pv[:-2])).ravel())
         try:
-            xn = np.asarray(integrator(b - a)(x0=x / scale, p=pv)["xf"]).ravel() * scale
+            xn = np.asarray(solver(x0=x / scale, p=pv)["xf"]).ravel() * scale
         except RuntimeError as exc:
             status, message = -1, (f"CVODES failed in the sample interval [{a:.6g}, "
                                    f"{b:.6g}] s: {str(exc).splitlines()[0][:200]}")
@@ -232,5 +229,4 @@ def simulate_sampled(model: CompiledModel, t_span: Sequence[float], feedback: Sa
                             method="bdf (sampled)", model=model,
                             wall_time=time.perf_counter() - start,
                             stats={"samples": n_calls, "period": feedback.period,
-                                   "intervals": len(ts) - 1, "max_step": step,
-                                   "integrators": len(integrators)})
+                                   "intervals": len(ts) - 1, "max_step": step})
