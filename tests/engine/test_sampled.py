@@ -143,3 +143,19 @@ def test_bad_feedback_is_refused_with_the_culprit(plant):
     law = fb.SampledFeedback(0.1, ("F",), lambda t, x, y: [0.0])
     with pytest.raises(fb.ParameterError, match="also given"):
         fb.simulate_sampled(plant, (0.0, 1.0), law, inputs={"F": 1.0})
+
+
+def test_initial_held_values_are_what_the_first_sample_reads(plant):
+    seen = []
+
+    def law(t, x, y):
+        seen.append(y[plant.system.outputs.index("x")])
+        return [3.0]
+
+    fb.simulate_sampled(plant, (0.0, 0.2), fb.SampledFeedback(0.1, ("F",), law,
+                                                              initial=(3.0,)))
+    res = fb.simulate_sampled(plant, (0.0, 0.2), fb.SampledFeedback(0.1, ("F",), law,
+                                                                    initial=(3.0,)))
+    assert res.u[plant.system.inputs.index("F"), 0] == 3.0
+    with pytest.raises(fb.ParameterError, match="initial"):
+        fb.SampledFeedback(0.1, ("F",), law, initial=(1.0, 2.0))

@@ -77,6 +77,7 @@ __all__ = [
     "ParameterError", "SimulationError", "UnconnectedPortError", "UnknownElementError",
     "CompiledModel", "compile_model", "LinearModel", "linearize", "finite_difference_jacobians",
     "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",
-    "simulate", "SampledFeedback", "simulate_sampled", "DrawingError", "dot_available", "draw_svg", "to_graphviz", "dump_model",
+    "simulate", "SampledFeedback", "simulate_sampled", "DrawingError", "dot_available",
+    "draw_svg", "to_graphviz", "dump_model",
     "load_model", "save_model", "SignalInput", "UndeclaredInputWarning", "loads",
 ]

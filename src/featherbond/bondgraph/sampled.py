@@ -61,12 +61,16 @@ class SampledFeedback:
         arrays in the model's order), returning one value per name of ``inputs``.
     description : str
         Said in messages.
+    initial : sequence of float, optional
+        The values held before the first sample (what the outputs the law reads at
+        ``t0`` are computed with); default: the inputs' nominal values.
     """
 
     period: float
     inputs: tuple[str, ...]
     law: Callable[[float, np.ndarray, np.ndarray], Any]
     description: str = "sampled feedback"
+    initial: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.period, bool) or not (
@@ -83,6 +87,12 @@ class SampledFeedback:
         if not callable(self.law):
             raise ParameterError(f"{self.description}: law must be callable law(t, x, y)",
                                  parameter="law")
+        if self.initial is not None:
+            init = tuple(float(v) for v in self.initial)
+            if len(init) != len(self.inputs) or not all(math.isfinite(v) for v in init):
+                raise ParameterError(f"{self.description}: initial = {self.initial!r} must be "
+                                     f"{len(self.inputs)} finite values", parameter="initial")
+            object.__setattr__(self, "initial", init)
 
 
 def simulate_sampled(model: CompiledModel, t_span: Sequence[float], feedback: SampledFeedback,
@@ -143,7 +153,8 @@ def simulate_sampled(model: CompiledModel, t_span: Sequence[float], feedback: Sa
             raise ParameterError(f"{feedback.description}: input {name} is set by the "
                                  f"feedback and also given in inputs", parameter=name)
     xv = _initial_state(model, x0)
-    held0 = {n: float(s.input_nominal.get(n, 0.0)) for n in feedback.inputs}
+    held0 = {n: float(s.input_nominal.get(n, 0.0)) if feedback.initial is None
+             else feedback.initial[i] for i, n in enumerate(feedback.inputs)}
     plan = plan_inputs(model, {**given, **held0}, t0, t1, None, as_params=True)
     slot = {n: i for i, n in enumerate(plan.num_names)}
     where = np.array([slot[n] for n in feedback.inputs], dtype=int)

@@ -110,7 +110,7 @@ def default_cases(plant: DesignPlant) -> list[tuple[str, dict[str, float], Any]]
 
         for f in (1 - PERTURBATION, 1 + PERTURBATION):
             cases.append((f"lift slope x{f:.1f}", {},
-                          dataclasses.replace(geom, lift_slope_scale=f)))
+                          dataclasses.replace(geom, **{"lift_slope_scale": f})))
     return cases
 
 

@@ -90,8 +90,7 @@ class DigitalController:
                 lo.append(-2.0)
                 hi.append(2.0)
             else:
-                vmax = plant.vehicle.params["motor.voltage"] if "motor.voltage" in \
-                    plant.vehicle.params.names() else 7.4
+                vmax = 7.4  # SmartBird's battery (reference.md)
                 lo.append(-vmax)
                 hi.append(vmax)
         self.lo, self.hi = np.array(lo), np.array(hi)
@@ -172,12 +171,20 @@ def gust_field(plant: DesignPlant, amplitude: float, length_m: float = GUST_LENG
 
 def run(plant: DesignPlant, start: Start, design: Design | None, amplitude: float, *,
         duration: float = DURATION, length_m: float = GUST_LENGTH,
-        rtol: float = 1e-6) -> tuple[Any, DigitalController | None]:
+        rtol: float = 1e-6, uniform: bool = False) -> tuple[Any, DigitalController | None]:
     """One gust run of one configuration; returns the simulation result (with its
-    status) and the controller (its log), ``None`` for the unactuated configurations."""
+    status) and the controller (its log), ``None`` for the unactuated configurations.
+
+    ``uniform=True`` gives every wind input the same gust of time (the whole vehicle in
+    it at once, as the design plant's ``w``) instead of the world-frame field."""
     fv: FlyingVehicle = plant.vehicle
-    field_ = gust_field(plant, amplitude, length_m)
-    gusts = fv.field_inputs(field_) if amplitude != 0 else {}
+    gusts: dict[str, Any] = {}
+    if amplitude != 0 and uniform:
+        v = plant.spec.design_point["speed"]
+        g = OneMinusCosineGust(amplitude, length_m, v, t_start=GUST_START, hold=False)
+        gusts = {n: g for n in fv.system.inputs if n.split(".")[-1].startswith("gust")}
+    elif amplitude != 0:
+        gusts = fv.field_inputs(gust_field(plant, amplitude, length_m))
     atol = fv.atol(1e-8)
     if design is None:
         res = simulate(start.model, (0.0, duration), x0=start.x0,
@@ -186,7 +193,8 @@ def run(plant: DesignPlant, start: Start, design: Design | None, amplitude: floa
     ctrl = DigitalController(plant, design)
     fixed = {k: v for k, v in start.inputs.items() if k not in plant.inputs}
     law = SampledFeedback(plant.spec.period, tuple(plant.inputs), ctrl,
-                          description=f"{design.name} controller")
+                          description=f"{design.name} controller",
+                          initial=tuple(float(v) for v in plant.u0))
     res = simulate_sampled(start.model, (0.0, duration), law, x0=start.x0,
                            inputs={**gusts, **fixed}, rtol=rtol, atol=atol)
     return res, ctrl
@@ -210,9 +218,10 @@ def measures(plant: DesignPlant, start: Start, res: Any,
     root = np.maximum(np.abs(dev("root_moment_l")), np.abs(dev("root_moment_r")))
     coil = [n for n in o if n.endswith(".coil_power")]
     sat = [n for n in o if n.endswith(".saturated")]
-    power = sum(np.asarray(res[n]) for n in coil) if coil else np.zeros_like(t)
+    power = np.sum([np.asarray(res[n]) for n in coil], axis=0) if coil else np.zeros_like(t)
     p_trim = float(sum(y0[o.index(n)] for n in coil)) if coil else 0.0
-    sat_any = (sum(np.asarray(res[n]) for n in sat) > 0.5) if sat else np.zeros(t.size, bool)
+    sat_any = (np.sum([np.asarray(res[n]) for n in sat], axis=0) > 0.5) if sat else \
+        np.zeros(t.size, bool)
     if ctrl is not None and ctrl.log["t"]:
         clipped = np.interp(t, ctrl.log["t"], ctrl.log["clipped"], right=0.0) > 0.5
         sat_any = sat_any | clipped
@@ -241,6 +250,42 @@ def measures(plant: DesignPlant, start: Start, res: Any,
     if ctrl is not None and ctrl.design.K_low is not None and ctrl.log["schedule"]:
         out["schedule_peak"] = float(np.max(ctrl.log["schedule"]))
     return out
+
+
+def linear_run(plant: DesignPlant, design: Design, amplitude: float, *,
+               duration: float = DURATION, length_m: float = GUST_LENGTH,
+               substeps: int = 20) -> dict[str, np.ndarray]:
+    """The same digital loop on the linear design plant in the uniform gust: the plant
+    stepped exactly for the held command and with the gust at each sub-step's midpoint
+    (``substeps`` per sample). Returns ``t`` (the samples) and ``z`` (the performance
+    outputs' deviations, rows in ``plant.performance`` order)."""
+    ctrl = DigitalController(plant, design)
+    v = plant.spec.design_point["speed"]
+    g = OneMinusCosineGust(amplitude, length_m, v, t_start=GUST_START, hold=False)
+    T = plant.spec.period
+    h = T / substeps
+    n, nu = plant.Bu.shape
+    B = np.hstack([plant.Bu, plant.Bw])
+    big = sl.expm(np.block([[plant.A, B], [np.zeros((nu + 1, n + nu + 1))]]) * h)
+    phi, gu, gw = big[:n, :n], big[:n, n:n + nu], big[:n, n + nu:]
+    x = np.zeros(n)
+    ts, zs = [], []
+    k_end = int(round(duration / T))
+    u = np.zeros(nu)
+    for k in range(k_end + 1):
+        t = k * T
+        w0 = float(g(np.array([t]))[0])
+        # the outputs at the sample, with the command held before it (as the vehicle's)
+        y = plant.Cy @ x + plant.Dyu @ u + plant.Dyw.ravel() * w0
+        ts.append(t)
+        zs.append(plant.Cz @ x + plant.Dzu @ u + plant.Dzw.ravel() * w0)
+        du = ctrl.design.gain(ctrl.schedule()) @ ctrl.x
+        u = np.clip(plant.u0 - du, ctrl.lo, ctrl.hi) - plant.u0
+        ctrl.x = ctrl.phi @ ctrl.x + ctrl.gu @ u + ctrl.gy @ y
+        for j in range(substeps):
+            wm = float(g(np.array([t + (j + 0.5) * h]))[0])
+            x = phi @ x + gu @ u + gw.ravel() * wm
+    return {"t": np.array(ts), "z": np.array(zs).T}
 
 
 def undisturbed_check(plant: DesignPlant, start: Start, design: Design | None,

@@ -318,7 +318,7 @@ def closed_loop_max_real(plant: DesignPlant, d: Design | None) -> float:
 
 
 def margins(plant: DesignPlant, d: Design, s: float = 1.0,
-            omega: np.ndarray | None = None) -> dict[str, float]:
+            omega: np.ndarray | None = None) -> dict[str, Any]:
     """Balanced disk margins of the loop broken at the plant input.
 
     With the input loop ``L = -C P`` (``u -> y -> u``, negative feedback), the input

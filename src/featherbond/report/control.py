@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .kit import Badge, Cell, FigureCard, Page, Provenance, Rich, Table, nav, num, render_page
 from .plotkit import Series, draw, new_figure, save_figure, series_table
 
@@ -108,7 +110,8 @@ def _figures(rows: list[dict[str, Any]], series: dict[str, Any], out: Path) -> l
                      if r["config"] == cfg and r.get("load_reduction_pct") is not None)
         if cfg == "no_gms" or not pts:
             continue
-        s = Series(cfg, f"load_reduction_{cfg}_pct", [p[0] for p in pts], [p[1] for p in pts],
+        s = Series(cfg, f"load_reduction_{cfg}_pct", np.array([p[0] for p in pts]),
+                   np.array([p[1] for p in pts]),
                    COLOURS[cfg])
         draw(ax[0, 0], s)
         curves.append(s)
@@ -129,7 +132,8 @@ def _figures(rows: list[dict[str, Any]], series: dict[str, Any], out: Path) -> l
         curves = []
         for cfg in COLOURS:
             if cfg in series.get(amp_key, {}):
-                s = Series(cfg, f"root_{cfg}_Nm", series[t_key][cfg], series[amp_key][cfg],
+                s = Series(cfg, f"root_{cfg}_Nm", np.asarray(series[t_key][cfg]),
+                           np.asarray(series[amp_key][cfg]),
                            COLOURS[cfg])
                 draw(ax[0, 0], s)
                 curves.append(s)
