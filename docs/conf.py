@@ -38,6 +38,7 @@ API_PACKAGES = [
     ("featherbond.studies", "experiments, the paper's scenarios, sweeps"),
     ("featherbond.fmi", "FMU export (FMI 3.0 and 2.0)"),
     ("featherbond.flight", "the flying vehicle: strips, trim, modes, periodic orbits"),
+    ("featherbond.control", "gust-load alleviation controllers: LQR, H2, a hybrid"),
 ]
 
 project = "featherbond"

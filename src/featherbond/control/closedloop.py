@@ -24,7 +24,7 @@ straight glide (the trim is an equilibrium to 1e-10; :func:`undisturbed_check` r
 Measures of one run (:func:`measures`): ``root_load_peak_Nm`` (the peak over time and both
 wings of the aerodynamic root moment's excursion from the trim), ``deviation_z_m``,
 ``roll_rad``, ``load_factor_peak`` (peak ``|n - n_trim|``), ``settling_s`` (from the gust's
-onset until the load factor's excursion stays within 5 % of its peak; ``None`` when it
+onset until the root load's excursion stays within 5 % of its peak; ``None`` when it
 does not within the run), ``actuator_power_peak_W`` and ``actuator_energy_J`` (all
 feathers' coil power, its peak and its integral above the trim's), ``saturation_s`` (time
 with any amplifier saturated or any command clipped).
@@ -62,6 +62,13 @@ class DigitalController:
     current to the amplifier's limit, the elevator to +-20 deg), then the estimate
     ``x^_{k+1} = Phi x^_k + Gu (u_k - u0) + Gy (y_k - y0)`` with the command actually
     applied. The hybrid's schedule ``s_k`` follows the gust estimate's decaying peak.
+
+    Parameters
+    ----------
+    plant : DesignPlant
+        The design plant (its trim, signal names and sample period).
+    d : Design
+        The design to run.
     """
 
     def __init__(self, plant: DesignPlant, d: Design) -> None:
@@ -226,7 +233,8 @@ def measures(plant: DesignPlant, start: Start, res: Any,
         clipped = np.interp(t, ctrl.log["t"], ctrl.log["clipped"], right=0.0) > 0.5
         sat_any = sat_any | clipped
     peak = float(np.max(dn))
-    over = np.flatnonzero(dn > 0.05 * peak) if peak > 0 else np.array([], int)
+    root_peak = float(np.max(root))
+    over = np.flatnonzero(root > 0.05 * root_peak) if root_peak > 0 else np.array([], int)
     settled = None
     if over.size and over[-1] < t.size - 1:
         settled = float(t[over[-1] + 1] - t_gust)
@@ -237,7 +245,7 @@ def measures(plant: DesignPlant, start: Start, res: Any,
         "status": "ok" if res.success else ("diverged" if res.status == 1 else "failed")
         + ("" if res.success else f": {res.message}"),
         "t_end_s": float(t[-1]),
-        "root_load_peak_Nm": float(np.max(root)),
+        "root_load_peak_Nm": root_peak,
         "deviation_z_m": float(np.max(np.abs(np.asarray(res["cm_z"]) - z_und))),
         "roll_rad": float(np.max(np.abs(dev("body.roll")))),
         "load_factor_peak": peak,

@@ -71,7 +71,7 @@ def dryden_filter(sigma: float, length: float, speed: float) -> tuple[np.ndarray
 class Design:
     """One observer-based design (see the module docstring).
 
-    Attributes
+    Parameters
     ----------
     name : str
     K : numpy.ndarray
@@ -150,7 +150,22 @@ def _care(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray, n: np.ndar
 
 
 def design_lqr(plant: DesignPlant) -> Design:
-    """The LQR design (module docstring)."""
+    """The LQR design (module docstring).
+
+    Parameters
+    ----------
+    plant : DesignPlant
+
+    Returns
+    -------
+    Design
+        ``info`` holds the regulator's Riccati solution ``P`` and the weights.
+
+    Raises
+    ------
+    ControlDesignError
+        A Riccati equation without a stabilising solution.
+    """
     q, r, n = _weights(plant)
     K, P = _care(plant.A, plant.Bu, q, r, n, "LQR regulator")
     w = _gust_intensity(plant)
@@ -211,7 +226,24 @@ def generalized_plant(plant: DesignPlant) -> tuple[ct.StateSpace, int, int]:
 
 
 def design_h2(plant: DesignPlant, *, check_h2syn: bool = True) -> Design:
-    """The H2 design (module docstring)."""
+    """The H2 design (module docstring).
+
+    Parameters
+    ----------
+    plant : DesignPlant
+    check_h2syn : bool
+        Also solve with python-control's ``h2syn`` and record both H2 norms.
+
+    Returns
+    -------
+    Design
+        The observer form; ``info["h2_norm_observer"]`` and ``info["h2_norm_h2syn"]``.
+
+    Raises
+    ------
+    ControlDesignError
+        A Riccati equation without a stabilising solution.
+    """
     g = augmented(plant)
     P, ny, nu = generalized_plant(plant)
     nx = g["A"].shape[0]
@@ -245,7 +277,19 @@ def design_h2(plant: DesignPlant, *, check_h2syn: bool = True) -> Design:
 
 def design_hybrid(plant: DesignPlant, lqr: Design | None = None,
                   h2: Design | None = None) -> Design:
-    """The hybrid design (module docstring)."""
+    """The hybrid design (module docstring).
+
+    Parameters
+    ----------
+    plant : DesignPlant
+    lqr, h2 : Design, optional
+        The two designs it blends (made here when not given).
+
+    Returns
+    -------
+    Design
+        With ``K_low`` (the LQR's gain) and ``K`` (the H2's).
+    """
     lqr = lqr or design_lqr(plant)
     h2 = h2 or design_h2(plant, check_h2syn=False)
     k_low = np.hstack([lqr.K, np.zeros((lqr.K.shape[0], 2))])
@@ -256,7 +300,22 @@ def design_hybrid(plant: DesignPlant, lqr: Design | None = None,
 
 
 def make_design(plant: DesignPlant, which: str) -> Design:
-    """One design by name (:data:`DESIGNS`)."""
+    """One design by name.
+
+    Parameters
+    ----------
+    plant : DesignPlant
+    which : {"lqr", "h2", "hybrid"}
+
+    Returns
+    -------
+    Design
+
+    Raises
+    ------
+    ControlDesignError
+        An unknown name, or a design that cannot be made.
+    """
     if which == "lqr":
         return design_lqr(plant)
     if which == "h2":

@@ -12,12 +12,15 @@ class ControlDesignError(ParameterError):
     names the unstable modes, the states they live on, and the inputs or outputs that
     would reach them), or a Riccati equation without a stabilising solution.
 
-    Attributes
+    Parameters
     ----------
-    modes : tuple of complex
+    message : str
+    modes : sequence of complex
         The offending eigenvalues.
-    states : tuple of str
+    states : sequence of str
         The states those modes live on most.
+    parameter : str
+        The controller-file entry to change (``signals.inputs``, ...).
     """
 
     def __init__(self, message: str, *, modes: Sequence[complex] = (),
@@ -29,9 +32,27 @@ class ControlDesignError(ParameterError):
 
 class WeightError(ParameterError):
     """A weight (or a noise level) that would make a cost or covariance not positive
-    definite; the message names the entry of the controller file."""
+    definite; the message names the entry of the controller file.
+
+    Parameters
+    ----------
+    message : str
+    parameter : str
+        ``section.key`` of the controller file.
+    elements : sequence of str, optional
+        Model elements involved (none for a file entry).
+    """
 
 
 class ControllerFileError(ParameterError):
     """A controller file that cannot be read: the message names the file, the section
-    and the key (and the line, for a TOML syntax error)."""
+    and the key (and the line, for a TOML syntax error).
+
+    Parameters
+    ----------
+    message : str
+    parameter : str
+        ``section.key`` (or the file) at fault.
+    elements : sequence of str, optional
+        Model elements involved (none for a file entry).
+    """

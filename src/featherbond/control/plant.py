@@ -99,7 +99,7 @@ def bias_current(fv: FlyingVehicle, fraction: float) -> float:
 class DesignPlant:
     """The linear design model and where it came from.
 
-    Attributes
+    Parameters
     ----------
     spec : ControllerSpec
     vehicle : FlyingVehicle
@@ -118,6 +118,10 @@ class DesignPlant:
         States after dropping position, heading and crank, and after the reduction.
     bias_current_A, bias_power_W : float
         The feathers' bias command and the coil power it costs at the trim (all feathers).
+    model : CompiledModel
+        The vehicle's compiled model with the vents acting.
+    held : dict
+        The inputs held at their trim values (the bias currents).
     """
 
     spec: ControllerSpec
@@ -211,6 +215,10 @@ def design_plant(spec: ControllerSpec, vehicle: FlyingVehicle | None = None,
         study's feather parameters.
     geom : FlightGeometry, optional
         The aerodynamic geometry (default :class:`~featherbond.flight.FlightGeometry`).
+
+    Returns
+    -------
+    DesignPlant
 
     Raises
     ------

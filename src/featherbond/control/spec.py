@@ -31,7 +31,7 @@ def _default_text() -> str:
 class ControllerSpec:
     """A controller file, read and checked (see the module docstring).
 
-    Attributes
+    Parameters
     ----------
     design_point : dict
         ``speed`` (m/s), ``feathers_per_wing``, ``strips``, ``lag``, ``bias_deflection``.
@@ -49,6 +49,8 @@ class ControllerSpec:
         ``lqr_up_to``, ``h2_from`` (m/s), ``estimate_time_constant_s``.
     source : str
         Where it was read from.
+    raw : dict
+        Every section and key as read (after the defaults).
     """
 
     design_point: dict[str, Any]
@@ -82,6 +84,10 @@ def load_spec(path: str | Path | None = None, overrides: dict[str, Any] | None =
         A TOML controller file; ``None``: the defaults alone.
     overrides : dict, optional
         ``{"section": {"key": value}}`` applied last (tests, sweeps).
+
+    Returns
+    -------
+    ControllerSpec
 
     Raises
     ------
