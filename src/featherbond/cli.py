@@ -14,6 +14,9 @@
     featherbond fmu       MODEL --out NAME.fmu [--kind me|cs] [--fmi 3|2]
     featherbond fly       --out DIR [--mode glide|flap] [--feathers-per-wing N] [--strips M]
                           [--speed V] [--gust A] [--gust-length L] [--t-end T] [--lag ...]
+                          [--gust-kind one_minus_cosine|front|dryden|von_karman]
+                          [--sweep-deg DEG] [--gust-side both|l|r] [--intensity I]
+                          [--altitude H] [--seed S] [--seeds N]
                           (MODEL: a model file .toml, or vehicle, feather, motor, wing, body)
 
 Errors of the library (:class:`featherbond.bondgraph.errors.BondGraphError` and its
@@ -501,16 +504,35 @@ def build_parser() -> argparse.ArgumentParser:
 
     fl = sub.add_parser("fly", help="trim or flap the flying vehicle; write flight.json",
                         description="Gliding trim and modes, or the flapping orbit and its "
-                                    "Floquet multipliers, and a 1-cosine gust response with "
-                                    "and without the GMS (see docs/flight.md).")
+                                    "Floquet multipliers, and a world-frame gust response "
+                                    "(1-cosine, front, Dryden or von Karman) with and without "
+                                    "the GMS (see docs/flight.md).")
     fl.add_argument("--out", "-o", type=Path, required=True, metavar="DIR")
     fl.add_argument("--mode", choices=("glide", "flap"), default="glide")
     fl.add_argument("--feathers-per-wing", type=int, default=8)
     fl.add_argument("--strips", type=int, default=8)
     fl.add_argument("--speed", type=float, default=None,
                     help="m/s (default 8 in a glide, 9 flapping)")
-    fl.add_argument("--gust", type=float, default=2.0, help="1-cosine amplitude, m/s (0: none)")
-    fl.add_argument("--gust-length", type=float, default=2.0, help="m, onset to peak")
+    fl.add_argument("--gust-kind", default="one_minus_cosine",
+                    choices=("one_minus_cosine", "front", "dryden", "von_karman"),
+                    help="the world-frame gust field (default %(default)s)")
+    fl.add_argument("--gust", type=float, default=2.0,
+                    help="1-cosine peak or front's held wind, m/s (0: no gust; default "
+                         "%(default)s)")
+    fl.add_argument("--gust-length", type=float, default=2.0,
+                    help="m, onset to peak (1-cosine, front)")
+    fl.add_argument("--sweep-deg", type=float, default=None, metavar="DEG",
+                    help="the gust front's angle to the span, deg, > 0: right wing first "
+                         "(default 45 for a front, 0 otherwise)")
+    fl.add_argument("--gust-side", choices=("both", "l", "r"), default="both",
+                    help="the field covers both wings, or only world y > 0 (l) or y < 0 (r)")
+    fl.add_argument("--intensity", default="moderate",
+                    help="turbulence: light, moderate, severe or W20 in m/s (default "
+                         "%(default)s)")
+    fl.add_argument("--altitude", type=float, default=50.0, help="turbulence scales, m")
+    fl.add_argument("--seed", type=int, default=0, help="first turbulence seed")
+    fl.add_argument("--seeds", type=int, default=1,
+                    help="turbulence seeds to run (one seed is one sample; default 1)")
     fl.add_argument("--t-end", type=float, default=3.0, help="gust response duration, s")
     fl.add_argument("--lag", choices=("wagner", "kuessner", "none"), default="wagner")
     fl.set_defaults(func=cmd_fly)
@@ -525,9 +547,17 @@ def cmd_fly(args: argparse.Namespace) -> int:
     if args.feathers_per_wing < 0:
         raise CLIError(f"--feathers-per-wing {args.feathers_per_wing}: must be >= 0")
     speed = args.speed if args.speed is not None else (8.0 if args.mode == "glide" else 9.0)
+    intensity: str | float = args.intensity
+    try:
+        intensity = float(args.intensity)
+    except ValueError:
+        pass
     case = FlightCase(mode=args.mode, feathers_per_wing=args.feathers_per_wing,
-                      strips=args.strips, speed=speed, gust_amplitude=args.gust,
-                      gust_length_m=args.gust_length, duration_s=args.t_end,
+                      strips=args.strips, speed=speed, gust_kind=args.gust_kind,
+                      gust_amplitude=args.gust, gust_length_m=args.gust_length,
+                      sweep_deg=args.sweep_deg, gust_side=args.gust_side,
+                      turbulence_intensity=intensity, altitude_m=args.altitude,
+                      seed=args.seed, seeds=args.seeds, duration_s=args.t_end,
                       lag=None if args.lag == "none" else args.lag)
     from .report.fly import write_fly_report
 
@@ -551,6 +581,25 @@ def cmd_fly(args: argparse.Namespace) -> int:
         o = data["orbit"]
         print(f"orbit: {o['status']}, residual {o['residual']:.2g}, T {o['period_s']:.4f} s, "
               f"voltage {o['voltage_V']:.3f} V; max |multiplier| {data['floquet_max_abs']}")
+    g = data.get("gust")
+    if g:
+        print(f"gust: {g.get('field')}" + (f" ({g['statistic']})" if "statistic" in g else ""))
+        for tag in ("with_gms", "without_gms"):
+            r = g.get(tag)
+            if r is None:
+                print(f"  {g.get('status')}")
+                break
+            if r.get("status") != "ok":
+                print(f"  {tag}: {r.get('status')}")
+                continue
+            print(f"  {tag}: z {r['deviation_z_m']:.4g} m, y {r['deviation_y_m']:.4g} m, roll "
+                  f"{r['roll_rad']:.4g} rad, n peak {r['load_factor_peak']:.4g} (increment "
+                  f"{r['load_factor_increment_peak']:.4g}), root moment "
+                  f"{r['root_moment_peak_Nm']:.4g} N m")
+        if g.get("mitigation"):
+            print("  mitigation: " + ", ".join(
+                f"{k} {'-' if v is None else f'{100 * v:.1f} %'}"
+                for k, v in g["mitigation"].items()))
     print(f"wrote {out / 'flight.json'} and {index}  ({time.perf_counter() - t0:.1f} s)")
     ok = (data.get("trim") or data.get("orbit") or {}).get("status") == "converged"
     return 0 if ok else 1
