@@ -23,6 +23,7 @@ right side (``y < 0``) only.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from typing import Any
 
@@ -125,7 +126,12 @@ class GustField:
                 lambda _n: tau, casadi_backend())
         else:
             times, values = self._samples()
-            w = ca.interpolant("gust_field", "linear", [times], values)(tau)
+            # the name carries a digest of the samples: a simulator that keys its prepared
+            # equations on the expression's text (the engine does) must not take one seed's
+            # interpolant for another's
+            digest = hashlib.sha1(np.ascontiguousarray(times).tobytes()
+                                  + np.ascontiguousarray(values).tobytes()).hexdigest()[:16]
+            w = ca.interpolant(f"gust_field_{digest}", "linear", [times], values)(tau)
         return w * self._mask(y, ca.tanh)
 
     def _samples(self) -> tuple[np.ndarray, np.ndarray]:
