@@ -17,6 +17,7 @@
                           [--gust-kind one_minus_cosine|front|dryden|von_karman]
                           [--sweep-deg DEG] [--gust-side both|l|r] [--intensity I]
                           [--altitude H] [--seed S] [--seeds N]
+                          [--flap-start orbit|featherless_orbit] [--warm-up-periods N]
                           (MODEL: a model file .toml, or vehicle, feather, motor, wing, body)
 
 Errors of the library (:class:`featherbond.bondgraph.errors.BondGraphError` and its
@@ -535,6 +536,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="turbulence seeds to run (one seed is one sample; default 1)")
     fl.add_argument("--t-end", type=float, default=3.0, help="gust response duration, s")
     fl.add_argument("--lag", choices=("wagner", "kuessner", "none"), default="wagner")
+    fl.add_argument("--flap-start", choices=("orbit", "featherless_orbit"), default="orbit",
+                    help="flapping with feathers: start on the vehicle's own orbit, or on "
+                         "the featherless orbit carried over and flown on (default "
+                         "%(default)s)")
+    fl.add_argument("--warm-up-periods", type=int, default=2,
+                    help="periods flown from the featherless orbit before the gust")
     fl.set_defaults(func=cmd_fly)
     return ap
 
@@ -558,7 +565,8 @@ def cmd_fly(args: argparse.Namespace) -> int:
                       sweep_deg=args.sweep_deg, gust_side=args.gust_side,
                       turbulence_intensity=intensity, altitude_m=args.altitude,
                       seed=args.seed, seeds=args.seeds, duration_s=args.t_end,
-                      lag=None if args.lag == "none" else args.lag)
+                      lag=None if args.lag == "none" else args.lag,
+                      flap_start=args.flap_start, warm_up_periods=args.warm_up_periods)
     from .report.fly import write_fly_report
 
     t0 = time.perf_counter()
@@ -580,7 +588,13 @@ def cmd_fly(args: argparse.Namespace) -> int:
     if data.get("orbit"):
         o = data["orbit"]
         print(f"orbit: {o['status']}, residual {o['residual']:.2g}, T {o['period_s']:.4f} s, "
-              f"voltage {o['voltage_V']:.3f} V; max |multiplier| {data['floquet_max_abs']}")
+              f"voltage {o['voltage_V']:.3f} V; max |multiplier| {data['floquet_max_abs']}"
+              + (" (the vehicle without feathers)" if o.get("feathers_per_wing") == 0
+                 and case.feathers_per_wing > 0 else ""))
+    start = data.get("flap_start")
+    if start:
+        print(f"flapping start: {start['status']}: {start['note']}, {start['periods']} "
+              f"periods")
     g = data.get("gust")
     if g:
         print(f"gust: {g.get('field')}" + (f" ({g['statistic']})" if "statistic" in g else ""))
@@ -602,6 +616,7 @@ def cmd_fly(args: argparse.Namespace) -> int:
                 for k, v in g["mitigation"].items()))
     print(f"wrote {out / 'flight.json'} and {index}  ({time.perf_counter() - t0:.1f} s)")
     ok = (data.get("trim") or data.get("orbit") or {}).get("status") == "converged"
+    ok = ok and (start is None or start["status"] == "ok")
     return 0 if ok else 1
 
 

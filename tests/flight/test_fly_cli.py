@@ -100,3 +100,30 @@ def test_fly_prints_the_turbulence_statistic_of_its_seeds(tmp_path, capsys):
     assert "von_karman turbulence, light at 50 m" in out and "mean over 2 seeds" in out
     d = json.loads((tmp_path / "flight.json").read_text())
     assert d["gust"]["seeds"] == [0, 1] and len(d["gust"]["samples"]) == 2
+
+
+def test_fly_flap_with_feathers_from_the_featherless_orbit_meets_the_front_on_time(tmp_path):
+    """With a feather per wing, flapping flight starts from the featherless orbit carried
+    over and flown one period; its position is put back at the origin, so nothing moves
+    off the undisturbed flight before the swept front reaches the right wing tip (at
+    0.5 s - 1.1 m / 9 m/s), and the front then rolls the vehicle with and without GMS."""
+    rc = main(["fly", "--out", str(tmp_path), "--mode", "flap", "--feathers-per-wing", "1",
+               "--strips", "2", "--gust", "1", "--gust-kind", "front", "--t-end", "1.0",
+               "--lag", "none", "--flap-start", "featherless_orbit",
+               "--warm-up-periods", "1"])
+    assert rc == 0
+    d = json.loads((tmp_path / "flight.json").read_text())
+    assert d["orbit"]["status"] == "converged" and d["orbit"]["feathers_per_wing"] == 0
+    assert d["flap_start"]["status"] == "ok" and d["flap_start"]["periods"] == 1
+    g = d["gust"]
+    for tag in ("with_gms", "without_gms"):
+        assert g[tag]["status"] == "ok" and g[tag]["roll_rad"] > 1e-3
+    assert g["with_gms"] != g["without_gms"]  # the vents act
+    rows = [line.split(",") for line in
+            (tmp_path / "gust_dz.csv").read_text().splitlines()[1:]]
+    early = [abs(float(v)) for r in rows if float(r[0]) < 0.3 for v in r[1:] if v]
+    late = [abs(float(v)) for r in rows if float(r[0]) > 0.6 for v in r[1:] if v]
+    assert early and max(early) < 1e-9
+    assert max(late) > 1e-3
+    html = (tmp_path / "index.html").read_text()
+    assert "Flapping start" in html and "the vehicle without feathers" in html

@@ -55,6 +55,8 @@ GUST_KINDS = ("one_minus_cosine", "front", "dryden", "von_karman")
 #: the kinds that are samples of a random process (seeded)
 STOCHASTIC = ("dryden", "von_karman")
 GUST_SIDES = ("both", "l", "r")
+#: where flapping flight starts: the vehicle's own orbit, or the featherless orbit flown on
+FLAP_STARTS = ("orbit", "featherless_orbit")
 #: the peaks of one gust response, in the order the report shows them
 PEAK_KEYS = ("deviation_z_m", "deviation_y_m", "roll_rad", "load_factor_peak",
              "load_factor_increment_peak", "root_moment_peak_Nm")
@@ -91,6 +93,15 @@ class FlightCase:
         When the gust reaches the vehicle's nose (s) and the response's duration (s).
     lag : str or None
         Jones' lag on every strip.
+    flap_start : {"orbit", "featherless_orbit"}
+        Flapping only. ``"orbit"``: the gust meets the vehicle on its own periodic orbit.
+        ``"featherless_orbit"`` (for a vehicle with feathers, whose orbit is not found yet):
+        the orbit of the same vehicle without feathers, its state carried over (the
+        feathers at rest) and flown ``warm_up_periods`` periods with the vents shut; the
+        gust meets that flapping flight, which is not periodic (each response is measured
+        against the undisturbed run from the same state).
+    warm_up_periods : int
+        Flapping periods flown from the featherless orbit before the gust (>= 1).
 
     Raises
     ------
@@ -116,6 +127,8 @@ class FlightCase:
     gust_start_s: float = 0.5
     duration_s: float = 3.0
     lag: str | None = "wagner"
+    flap_start: str = "orbit"
+    warm_up_periods: int = 2
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -142,7 +155,10 @@ class FlightCase:
                                                and abs(self.sweep_deg) < 90.0):
             raise ParameterError(f"sweep_deg = {self.sweep_deg!r} must lie within (-90, 90)",
                                  parameter="sweep_deg")
-        for name, low in (("seed", 0), ("seeds", 1)):
+        if self.flap_start not in FLAP_STARTS:
+            raise ParameterError(f"flap_start = {self.flap_start!r}: choose one of "
+                                 f"{', '.join(FLAP_STARTS)}", parameter="flap_start")
+        for name, low in (("seed", 0), ("seeds", 1), ("warm_up_periods", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ParameterError(f"{name} = {v!r} must be a whole number >= {low}",
@@ -313,6 +329,28 @@ def gust_response(fv: FlyingVehicle, x0: np.ndarray, u: dict[str, float],
     return out
 
 
+def _carry_over(bare: FlyingVehicle, fv: FlyingVehicle, x_bare: np.ndarray,
+                u: dict[str, float], t_warm: float) -> tuple[np.ndarray, str]:
+    """The featherless orbit's state on the feathered vehicle (states by name, the others
+    at their initial values), flown ``t_warm`` seconds with the vents shut, its position
+    put back at the start's."""
+    names = bare.system.states
+    x = np.array(fv.system.x0, dtype=float)
+    for i, s in enumerate(fv.system.states):
+        if s in names:
+            x[i] = x_bare[names.index(s)]
+    m = fv.model.with_params({k: 0.0 for k in fv.model.params if k.endswith(".gms")})
+    r = simulate(m, (0.0, t_warm), x0=x, inputs=u, n_out=3, rtol=1e-7, atol=fv.atol(1e-9))
+    if not r.success:
+        return x, f"failed: {r.message} (stopped at t = {r.t_stop:.4g} s)"
+    x = np.asarray(r.x[:, -1], dtype=float).copy()
+    # back to the world origin (exact: still air is the same everywhere), so the gust
+    # field meets the vehicle where and when it meets the trim or the orbit's start
+    for s in ("x_body.xn", "x_body.yn", "x_body.zn"):
+        x[fv.system.states.index(s)] = fv.system.x0[fv.system.states.index(s)]
+    return x, "ok"
+
+
 def build_vehicle(case: FlightCase) -> FlyingVehicle:
     """The derived and compiled vehicle a case flies (gliding, or flapping with the
     orbit's gear).
@@ -381,13 +419,17 @@ def run_case(case: FlightCase, series: dict[str, Any] | None = None,
                          "motor_r.V": 0.0}
         ok = trim.converged
     else:
-        orb = periodic_orbit(fv, case.speed)
+        carried = case.flap_start == "featherless_orbit" and case.feathers_per_wing > 0
+        bare = (flapping_vehicle(strips=case.strips, feathers_per_wing=0, lag=case.lag)
+                if carried else fv)
+        orb = periodic_orbit(bare, case.speed)
         data["trim"] = None
         data["modes"] = []
         data["phugoid_lanchester_ratio"] = None
         d = orb.as_dict()
-        data["orbit"] = {k: v for k, v in d.items()
-                         if k not in ("floquet_multipliers", "floquet_max_abs")}
+        data["orbit"] = {**{k: v for k, v in d.items()
+                            if k not in ("floquet_multipliers", "floquet_max_abs")},
+                         "feathers_per_wing": bare.feathers_per_wing}
         data["floquet_multipliers"] = d["floquet_multipliers"]
         data["floquet_max_abs"] = d["floquet_max_abs"]
         x0, u = orb.x0, {"tail.elevator": orb.elevator_rad, "motor_l.V": orb.voltage_V,
@@ -395,6 +437,18 @@ def run_case(case: FlightCase, series: dict[str, Any] | None = None,
         ok = orb.converged
         if series is not None:
             series["orbit_t"], series["orbit_u"] = orb.t, orb.forward_velocity
+        if carried:
+            start = {"kind": "featherless_orbit", "periods": case.warm_up_periods,
+                     "note": "the orbit of the vehicle without feathers, its state carried "
+                             "over (the feathers at rest) and flown with the vents shut: "
+                             "flapping flight, not a periodic orbit of this vehicle"}
+            if ok:
+                x0, start["status"] = _carry_over(bare, fv, orb.x0, u,
+                                                  case.warm_up_periods * orb.period_s)
+                ok = start["status"] == "ok"
+            else:
+                start["status"] = f"not run: the featherless orbit is {orb.status}"
+            data["flap_start"] = start
     if case.gust_on and ok:
         data["gust"] = gust_response(fv, x0, u, case, series)
     else:

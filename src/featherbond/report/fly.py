@@ -48,19 +48,27 @@ def _tables(data: dict[str, Any]) -> list[Table]:
                           "time constant (s)", "states"], rows, heading="Modes at the trim"))
     orb = data.get("orbit")
     if orb:
+        bare = orb.get("feathers_per_wing") == 0 and (data.get("case") or {}).get(
+            "feathers_per_wing", 0) > 0
         out.append(Table(["status", "period (s)", "voltage (V)", "elevator (rad)",
                           "speed (m/s)", "climb rate (m/s)", "residual", "max |multiplier|"],
                          [[_status_cell(orb["status"]), num(orb["period_s"], 4),
                            num(orb["voltage_V"], 4), num(orb["elevator_rad"], 4),
                            num(orb["speed_m_s"], 4), num(orb["climb_rate_m_s"], 3),
                            f"{orb['residual']:.2e}", num(data["floquet_max_abs"], 4)]],
-                         heading="Flapping orbit"))
+                         heading="Flapping orbit" + (" (the vehicle without feathers)"
+                                                     if bare else "")))
         mult = data.get("floquet_multipliers") or []
         groups = orb.get("floquet_groups") or [""] * len(mult)
         out.append(Table(["multiplier", "modulus", "states"],
                          [[f"{z[0]:.4f} {z[1]:+.4f}j", num(abs(complex(*z)), 4), g]
                           for z, g in zip(mult, groups, strict=False)],
                          heading="Floquet multipliers"))
+    start = data.get("flap_start")
+    if start:
+        out.append(Table(["start", "periods flown", "status"],
+                         [[start["note"], str(start["periods"]),
+                           _status_cell(start["status"])]], heading="Flapping start"))
     gust = data.get("gust")
     if gust and "with_gms" in gust:
         keys = [("deviation_z_m", "z deviation (m)"), ("deviation_y_m", "lateral deviation (m)"),

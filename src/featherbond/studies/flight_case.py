@@ -24,6 +24,8 @@ of :class:`~featherbond.flight.case.FlightCase`, all optional (its defaults), wi
 ``gust_start_s``            s. Default 0.5.
 ``duration_s``              the response's duration, s. Default 3.
 ``lag``                     ``wagner`` (default), ``kuessner`` or ``none``
+``flap_start``              flapping: ``orbit`` (default) or ``featherless_orbit``
+``warm_up_periods``         periods flown from the featherless orbit. Default 2.
 ==========================  ==========================================================
 
 Metrics: the trim's (or orbit's) ``residual``, ``gamma_rad`` and ``elevator_rad``;
@@ -126,6 +128,9 @@ def flight_case(params: Mapping[str, Any]) -> dict[str, float]:
     if start["status"] != "converged":
         raise SimulationError(f"{what} {start['status']}: residual {start['residual']:.3g} "
                               f"(speed {case.speed:g} m/s)")
+    start_run = data.get("flap_start")
+    if start_run is not None and start_run["status"] != "ok":
+        raise SimulationError(f"flapping start {start_run['status']}")
     out: dict[str, float] = {
         "residual": float(start["residual"]),
         "gamma_rad": float(start["gamma_rad"]) if what == "trim" else math.nan,
