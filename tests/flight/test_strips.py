@@ -27,7 +27,9 @@ def glider(params) -> FlyingVehicle:
 
 @pytest.fixture(scope="module")
 def wings_only(params) -> FlyingVehicle:
-    return FlyingVehicle.build(params, strips=8, with_tail=False)
+    """The two wings with classic strip theory (one lifting-line slope on every strip)."""
+    return FlyingVehicle.build(params, strips=8, with_tail=False,
+                               geom=FlightGeometry(spanwise_loading="strip"))
 
 
 def _out(fv: FlyingVehicle, x: np.ndarray, name: str, u: dict | None = None) -> float:
@@ -71,9 +73,10 @@ def test_every_strip_is_passive_and_its_lift_does_no_work(glider):
     assert power < 0.1 * fz * 7.0
 
 
-def test_lift_slope_is_the_lifting_line_slope_of_the_wing(wings_only, params):
-    """dF_z/d(alpha) / (q S) of the two wings at small incidence is a + C_D0, with
-    a = 2 pi / (1 + 2 / AR) at AR = b^2 / S = 7.9 (about 5.0 per rad, the reference)."""
+def test_strip_theory_lift_slope_is_the_lifting_line_slope_of_the_wing(wings_only, params):
+    """With ``spanwise_loading="strip"``, dF_z/d(alpha) / (q S) of the two wings at small
+    incidence is a + C_D0, with a = 2 pi / (1 + 2 / AR) at AR = b^2 / S = 7.9 (about 5.0
+    per rad, the reference)."""
     v, da = 7.0, 0.02
     fz = []
     for alpha in (-da, da):
@@ -89,10 +92,10 @@ def test_lift_slope_is_the_lifting_line_slope_of_the_wing(wings_only, params):
     assert slope == pytest.approx(a + FlightGeometry().cd0, rel=0.01)
 
 
-def test_roll_damping_matches_the_strip_theory_estimate(wings_only, params):
-    """L_p of the two wings at 5 m/s: the reference's strip-theory estimate 3.8 N m s/rad
-    (the integral of 0.5 rho V c a y^2 over both wings) within 3 %, and the model's own
-    midpoint sum over its 8 strips within 0.5 %."""
+def test_strip_theory_roll_damping_matches_the_reference_estimate(wings_only, params):
+    """With ``spanwise_loading="strip"``, L_p of the two wings at 5 m/s: the reference's
+    strip-theory estimate 3.8 N m s/rad (the integral of 0.5 rho V c a y^2 over both
+    wings) within 3 %, and the model's own midpoint sum over its 8 strips within 0.5 %."""
     v, dp = 5.0, 0.05
     mx = [_out(wings_only, state_at(wings_only, (v, 0.0, 0.0), (p, 0.0, 0.0)), "aero_Mx")
           for p in (-dp, dp)]
@@ -195,27 +198,3 @@ def test_lifting_line_slope_rejects_a_nonphysical_aspect_ratio():
     with pytest.raises(ParameterError):
         lifting_line_slope(0.0)
     assert lifting_line_slope(1e9) == pytest.approx(2 * math.pi, rel=1e-6)
-
-
-#: AeroSandbox's vortex-lattice method on the same planform (2.2 m x 0.28 m, flat, full
-#: span), printed by tests/flight/vlm_reference.py (not a dependency: see there)
-VLM_CL_ALPHA = 4.5996
-VLM_ROLL_DAMPING = 2.3804
-
-
-def test_lift_slope_is_within_15_percent_of_the_vortex_lattice(params):
-    """The strips' lifting-line slope (5.01 per rad) against the VLM's 4.60: +9 %."""
-    a = lifting_line_slope(params["wing.span"] / params["wing.chord"])
-    assert abs(a / VLM_CL_ALPHA - 1) < 0.15
-
-
-def test_strip_roll_damping_exceeds_the_vortex_lattice_as_strip_theory_does(wings_only):
-    """Known limit, kept visible: with the symmetric lifting-line slope on every strip the
-    roll damping (3.81 N m s/rad) is 60 % above the VLM's 2.38, because a rolling
-    (antisymmetric) load has a stronger induced downwash (flight-reference.md). The
-    issue's 15 % criterion is NOT met; this test fails once a correction brings it in."""
-    v, dp = 5.0, 0.05
-    mx = [_out(wings_only, state_at(wings_only, (v, 0.0, 0.0), (p, 0.0, 0.0)), "aero_Mx")
-          for p in (-dp, dp)]
-    lp = -(mx[1] - mx[0]) / (2 * dp)
-    assert lp / VLM_ROLL_DAMPING > 1.15

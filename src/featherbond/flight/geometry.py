@@ -12,6 +12,9 @@ from dataclasses import dataclass, fields
 
 from ..bondgraph.errors import ParameterError
 
+#: the spanwise loading models (kept here, not imported from .strips: geometry is a leaf)
+SPANWISE_LOADINGS = ("weissinger", "prandtl", "strip")
+
 #: field -> (unit, source)
 SOURCES: dict[str, tuple[str, str]] = {
     "wing_ac_x": ("m", "assumption: the wing's quarter-chord line 2 cm ahead of the centre "
@@ -30,6 +33,10 @@ SOURCES: dict[str, tuple[str, str]] = {
     "vtail_height": ("m", "assumption: vertical tail height"),
     "vtail_chord": ("m", "assumption: vertical tail chord"),
     "wing_incidence": ("rad", "assumption: wing rigged at zero incidence to the body x axis"),
+    "spanwise_loading": ("", "theory: the wing strips' lift slopes from Weissinger's extended "
+                         "lifting line of the planform, per strip and per load case (symmetric, "
+                         "rolling); 'prandtl' for Prandtl's lifting line, 'strip' for one "
+                         "lifting-line slope on every strip"),
 }
 
 
@@ -39,6 +46,9 @@ class FlightGeometry:
 
     The tail is massless (its mass is not known; its inertia is left in the body's).
     Downwash at the tail is not modelled (it would lower the tail's effective slope).
+    ``spanwise_loading`` names the wing's spanwise lift model
+    (:func:`~featherbond.flight.strips.spanwise_lift_slopes`): ``"weissinger"`` (default),
+    ``"prandtl"`` or ``"strip"``.
     """
 
     wing_ac_x: float = 0.02
@@ -53,9 +63,15 @@ class FlightGeometry:
     vtail_height: float = 0.2
     vtail_chord: float = 0.16
     wing_incidence: float = 0.0
+    spanwise_loading: str = "weissinger"
 
     def __post_init__(self) -> None:
+        if self.spanwise_loading not in SPANWISE_LOADINGS:
+            raise ParameterError(f"spanwise_loading = {self.spanwise_loading!r}: choose one of "
+                                 f"{', '.join(SPANWISE_LOADINGS)}", parameter="spanwise_loading")
         for f in fields(self):
+            if f.name == "spanwise_loading":
+                continue
             v = getattr(self, f.name)
             if not math.isfinite(v):
                 raise ParameterError(f"flight geometry {f.name} = {v!r} is not finite",
@@ -85,6 +101,6 @@ class FlightGeometry:
     def vtail_aspect_ratio(self) -> float:
         return self.vtail_height / self.vtail_chord
 
-    def rows(self) -> list[tuple[str, float, str, str]]:
+    def rows(self) -> list[tuple[str, float | str, str, str]]:
         """``(name, value, unit, source)`` of every field, for reports."""
         return [(f.name, getattr(self, f.name), *SOURCES[f.name]) for f in fields(self)]

@@ -27,15 +27,25 @@ the velocities (no ``atan2``)::
     C_D = C_D0 + (1 - sigma) (a s_c c)^2 / (pi e_o AR) + sigma 2 s^2
     sigma = s^8 / (s^8 + sin(alpha_s)^8)               (a smooth blend, up to 90 deg)
 
-``a`` is the lifting-line slope ``a0 / (1 + a0 / (pi e AR))`` of the surface's aspect
-ratio; the flat plate's normal force is Hoerner's ``C_N = 2 sin(alpha)``. ``C_D >= 0``
-everywhere, so every strip is passive.
+``a`` is the strip's attached lift slope: on a tail the lifting-line slope
+``a0 / (1 + a0 / (pi e AR))`` of its aspect ratio; on a wing, by default, the local slope
+of a spanwise lifting-line solution of the planform (:func:`spanwise_lift_slopes`), which
+falls toward the tip. The flat plate's normal force is Hoerner's ``C_N = 2 sin(alpha)``.
+``C_D >= 0`` everywhere, so every strip is passive.
+
+Spanwise loading per load case (``roll_slope``): a rolling (antisymmetric) load has a
+stronger induced downwash than a symmetric one, so its local slope ``a_p`` is lower. The
+part of ``w_n`` that the body's roll rate makes, ``w_p = -(r x n)_x p``, enters the
+attached lift with the ratio ``a_p / a``: the attached part sees
+``w_n - (1 - a_p / a) w_p``. Only the lift's size changes, never its direction, so the
+strip stays passive.
 
 Unsteady lag (optional, Jones' two-state form, ``s = 2 V t / c``): the attached
 (circulatory) part sees a lagged normal velocity
 ``w_c = (1 - A1 - A2) w_n + x1 + x2``, ``x_k' = b_k (2 V / c) (A_k w_n - x_k)``
 (Wagner: ``A = (0.165, 0.335)``, ``b = (0.0455, 0.3)``; Kuessner: ``A = (0.5, 0.5)``,
-``b = (0.13, 1.0)``), ``s_c = (w_c cos delta + w_a sin delta) / V``. The lag moves the
+``b = (0.13, 1.0)``), ``s_c = (w_c cos delta + w_a sin delta) / V`` (``w_n`` here is the
+roll-corrected one). The lag moves the
 lift's size, never its direction: the strip stays passive.
 """
 
@@ -45,9 +55,12 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..bondgraph import BondGraph, MSf, R, Zero
 from ..bondgraph.errors import ParameterError
 from ..uav.multibody import flow_into
+from .geometry import SPANWISE_LOADINGS
 
 #: Jones' two-state approximations: (A1, A2, b1, b2)
 LAGS: dict[str, tuple[float, float, float, float]] = {
@@ -71,6 +84,118 @@ def lifting_line_slope(aspect_ratio: float, a0: float = 2 * math.pi, e: float = 
         if not math.isfinite(v) or v <= 0:
             raise ParameterError(f"{name} = {v!r} must be positive and finite", parameter=name)
     return a0 / (1.0 + a0 / (math.pi * e * aspect_ratio))
+
+
+def _check_positive(**values: float) -> None:
+    for name, v in values.items():
+        if not math.isfinite(v) or v <= 0:
+            raise ParameterError(f"{name} = {v!r} must be positive and finite", parameter=name)
+
+
+def spanwise_lift_slopes(span: float, chord: float, root_offset: float, strips: int,
+                         method: str = "weissinger", stations: int = 200,
+                         a0: float = 2 * math.pi, centre: bool = True
+                         ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Per-strip lift slopes of a flat rectangular wing from a spanwise lifting-line
+    solution, computed once from the planform.
+
+    The full span ``b`` (the torso's gap included: it carries lift) is cut into
+    ``2 * stations`` cosine-spaced horseshoe vortices (bound vortex on the quarter-chord
+    line, trailing legs to infinity aft) and solved for two load cases, a uniform
+    incidence ``alpha`` (symmetric) and a roll rate ``p`` (incidence ``p y / V``,
+    antisymmetric):
+
+    ``"weissinger"``
+        Weissinger's extended lifting line (the 3/4-chord method): flow tangency at the
+        three-quarter-chord point of each station, bound vortices included. It accounts for
+        the chord, so it holds at moderate aspect ratio; its 2-D limit is the flat plate's
+        ``2 pi``.
+    ``"prandtl"``
+        Prandtl's lifting line: ``c_l = a0 (alpha - alpha_i)`` with the induced angle of the
+        trailing vortices on the lifting line.
+    ``"strip"``
+        No spanwise solution: every strip gets ``lifting_line_slope(b / c)`` in both cases
+        (classic strip theory, the upper bound of the roll damping).
+
+    One wing's ``strips`` strips cover ``[root_offset, b/2]`` evenly with midpoints
+    ``y_j``; the solution is integrated over each strip: ``a_j = int c_l dy / (alpha dy_j)``
+    and ``a_p,j = int c_l y dy / ((p / V) y_j^2 dy_j)``, so that the strips' lift and
+    rolling moment are those of the solution at any strip count. With ``centre`` the
+    innermost strip's integral starts at ``y = 0``: it carries the centre section's
+    (the torso's) share of the load, which has no element of its own.
+
+    Parameters
+    ----------
+    span, chord, root_offset : float
+        Full span ``b``, chord ``c`` and the strips' root offset ``y_r`` (m).
+    strips : int
+        Strips per wing (>= 1).
+    method : {"weissinger", "prandtl", "strip"}
+    stations : int
+        Horseshoe vortices per half span of the solution (>= 8).
+    a0 : float
+        Section lift slope (per rad) of ``"prandtl"`` and ``"strip"``.
+    centre : bool
+        Put the centre section's load ``[0, y_r]`` on the innermost strip.
+
+    Returns
+    -------
+    symmetric, roll : tuple of float
+        The strips' slopes (per rad), root to tip, for the symmetric and the rolling load.
+
+    Raises
+    ------
+    ParameterError
+        For a non-physical planform (non-positive span or chord, a root offset outside
+        ``[0, b/2)``), a strip or station count that is not a whole number >= 1 (>= 8),
+        or an unknown method.
+    """
+    _check_positive(span=span, chord=chord, a0=a0)
+    if not math.isfinite(root_offset) or not 0 <= root_offset < span / 2:
+        raise ParameterError(f"root_offset = {root_offset!r} must lie in [0, span/2)",
+                             parameter="root_offset")
+    if isinstance(strips, bool) or int(strips) != strips or strips < 1:
+        raise ParameterError(f"strips = {strips!r} must be a whole number >= 1",
+                             parameter="strips")
+    if isinstance(stations, bool) or int(stations) != stations or stations < 8:
+        raise ParameterError(f"stations = {stations!r} must be a whole number >= 8",
+                             parameter="stations")
+    if method not in SPANWISE_LOADINGS:
+        raise ParameterError(f"spanwise_loading = {method!r}: choose one of "
+                             f"{', '.join(SPANWISE_LOADINGS)}", parameter="spanwise_loading")
+    m = int(strips)
+    if method == "strip":
+        a = lifting_line_slope(span / chord, a0=a0)
+        return (a,) * m, (a,) * m
+    n = 2 * int(stations)
+    edges = -0.5 * span * np.cos(np.linspace(0.0, math.pi, n + 1))
+    y = 0.5 * (edges[1:] + edges[:-1])
+    xc = 0.5 * chord if method == "weissinger" else 0.0
+    # downwash (positive down) at station i per unit circulation of horseshoe k
+    d = np.zeros((n, n))
+    for sign, ye in ((1.0, edges[:-1]), (-1.0, edges[1:])):
+        dy = y[:, None] - ye[None, :]
+        f = 1.0 + xc / np.hypot(dy, xc) if xc else 1.0
+        d += sign * f / (4 * math.pi * dy)
+    if xc:
+        ya, yb = edges[None, :-1] - y[:, None], edges[None, 1:] - y[:, None]
+        d += (yb / np.hypot(yb, xc) - ya / np.hypot(ya, xc)) / (4 * math.pi * xc)
+        # tangency at 3/4 chord: alpha = d Gamma / V, c_l = 2 Gamma / (V c)
+        k = np.linalg.inv(0.5 * chord * d)
+    else:  # c_l = a0 (alpha - d Gamma / V)
+        k = np.linalg.solve(np.eye(n) + 0.5 * a0 * chord * d, a0 * np.eye(n))
+    cl_sym, cl_roll = k @ np.ones(n), k @ y  # per unit alpha, per unit p / V
+    width = (0.5 * span - root_offset) / m
+    sym, roll = [], []
+    for j in range(m):
+        a, b_ = root_offset + j * width, root_offset + (j + 1) * width
+        yj = 0.5 * (a + b_)  # the strip's midpoint, where the model puts its load
+        if j == 0 and centre:
+            a = 0.0  # the centre section's load, on the innermost strip
+        ov = np.clip(np.minimum(edges[1:], b_) - np.maximum(edges[:-1], a), 0.0, None)
+        sym.append(float(np.sum(cl_sym * ov)) / width)
+        roll.append(float(np.sum(cl_roll * y * ov)) / (yj**2 * width))
+    return tuple(sym), tuple(roll)
 
 
 @dataclass(frozen=True)
@@ -143,7 +268,7 @@ def add_strip(g: BondGraph, name: str, *, r: Sequence[str], n: Sequence[str],
               a: Sequence[str], area: str, chord: str, coeffs: StripCoefficients,
               wind_up: str, zb: Sequence[str] = ("zb_x", "zb_y", "zb_z"),
               delta: str = "0", lag: str | None = None, flap: Mapping[str, str] | None = None,
-              area_factor: str = "1", rho: str = "rho") -> None:
+              area_factor: str = "1", rho: str = "rho", roll_slope: float | None = None) -> None:
     """Add one strip to ``g`` (which has the body's 1-junctions ``vx vy vz wx wy wz``).
 
     Parameters
@@ -171,6 +296,10 @@ def add_strip(g: BondGraph, name: str, *, r: Sequence[str], n: Sequence[str],
         The share of the area that carries load (the feathers' vents).
     rho : str
         Air density (kg/m^3).
+    roll_slope : float, optional
+        The strip's attached lift slope (per rad) for the part of its incidence that the
+        body's roll rate makes (an antisymmetric load, :func:`spanwise_lift_slopes`);
+        ``None``: ``coeffs.slope`` for it too.
     """
     if lag is not None and lag not in LAGS:
         raise ParameterError(f"lag = {lag!r}: choose None or one of {', '.join(LAGS)}",
@@ -195,14 +324,25 @@ def add_strip(g: BondGraph, name: str, *, r: Sequence[str], n: Sequence[str],
     g.signal(wa, f"{ra}.f")
     g.signal(v, f"sqrt({wn}**2 + {wa}**2 + {EPS_SPEED**2:.3g})")
     cd, sd = f"cos({delta})", f"sin({delta})"
+    roll_x = cross(r, n)[0]
+    if roll_slope is not None and not _is_zero(roll_x):
+        if not math.isfinite(roll_slope) or roll_slope <= 0:
+            raise ParameterError(f"roll_slope = {roll_slope!r} must be positive",
+                                 parameter="roll_slope")
+        kappa = 1.0 - roll_slope / coeffs.slope
+        g.signal(f"{name}_wp", f"-({roll_x})*wx.f")
+        g.signal(f"{name}_we", f"{wn} - {kappa!r}*{name}_wp")
+        wn_att = f"{name}_we"
+    else:
+        wn_att = wn
     if lag is None:
-        wc = wn
+        wc = wn_att
     else:
         a1, a2, b1, b2 = LAGS[lag]
         for k, (ak, bk) in enumerate(((a1, b1), (a2, b2)), 1):
             g.integrator(f"{name}_lag{k}",
-                         f"{bk!r}*2*{v}/({chord})*({ak!r}*{wn} - {name}_lag{k})")
-        g.signal(f"{name}_wc", f"{1 - a1 - a2!r}*{wn} + {name}_lag1 + {name}_lag2")
+                         f"{bk!r}*2*{v}/({chord})*({ak!r}*{wn_att} - {name}_lag{k})")
+        g.signal(f"{name}_wc", f"{1 - a1 - a2!r}*{wn_att} + {name}_lag1 + {name}_lag2")
         wc = f"{name}_wc"
     s, c, sc = f"{name}_s", f"{name}_c", f"{name}_sc"
     g.signal(s, f"({wn}*{cd} + {wa}*{sd})/{v}")

@@ -6,8 +6,13 @@ Strip ``j`` sits at span ``s_j = (j - 1/2) l / M`` on the wing's quarter-chord l
 ``x = wing_ac_x``, its point ``r = (x_w, side (y_r + s cos theta), s sin theta)``, normal
 ``n = (0, -side sin theta, cos theta)``, aft direction ``a = (-1, 0, 0)``; the flap hinge
 moves it along ``n`` at ``s theta'``. Its wind is the input ``gust{j}`` (the world
-vertical wind at its world position, outputs ``s{j}_xn``, ``s{j}_yn``). The lift slope is
-the lifting-line one for the whole wing's ``AR = b^2 / S`` (``S = b c``).
+vertical wind at its world position, outputs ``s{j}_xn``, ``s{j}_yn``). Each strip's lift
+slope comes from a spanwise lifting-line solution of the flat planform
+(:func:`~featherbond.flight.strips.spanwise_lift_slopes`, ``geom.spanwise_loading``,
+Weissinger's by default): one slope for the symmetric load and one for the part of its
+incidence that the body's roll rate makes, both falling toward the tip;
+``spanwise_loading="strip"`` gives every strip the lifting-line slope of the whole wing's
+``AR = b^2 / S`` (``S = b c``).
 
 Feathers: feather ``i`` covers the span ``[(i-1) l/N, i l/N]`` and, open by ``o_i``
 (0..1), removes ``area_fraction * o_i`` of the area it covers; strip ``j`` carries
@@ -29,7 +34,7 @@ from ..uav.multibody import body_ports, gravity_parameters
 from ..uav.params import VehicleParameters
 from ..uav.wing import rigid_wing_body
 from .geometry import FlightGeometry
-from .strips import StripCoefficients, add_strip, lifting_line_slope
+from .strips import StripCoefficients, add_strip, lifting_line_slope, spanwise_lift_slopes
 
 
 def check_strips(strips: int) -> int:
@@ -41,10 +46,22 @@ def check_strips(strips: int) -> int:
 
 
 def wing_coefficients(p: VehicleParameters, geom: FlightGeometry) -> StripCoefficients:
-    """The wing's strip coefficients: lifting-line slope at ``AR = b^2 / (b c)``."""
+    """The wing's strip coefficients of classic strip theory: the lifting-line slope at
+    ``AR = b^2 / (b c)`` on every strip."""
     ar = p["wing.span"] / p["wing.chord"]
     return StripCoefficients(lifting_line_slope(ar, e=geom.span_efficiency), geom.cd0, ar,
                              geom.oswald, geom.stall_deg)
+
+
+def wing_strip_slopes(p: VehicleParameters, geom: FlightGeometry,
+                      strips: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The wing strips' lift slopes (symmetric, rolling), root to tip, of
+    ``geom.spanwise_loading`` on the vehicle's planform (span, chord, root offset)."""
+    if geom.spanwise_loading == "strip":
+        a = wing_coefficients(p, geom).slope
+        return (a,) * strips, (a,) * strips
+    return spanwise_lift_slopes(p["wing.span"], p["wing.chord"], p["body.root_offset"], strips,
+                                geom.spanwise_loading)
 
 
 def _overlap(i: int, n: int, j: int, m: int) -> float:
@@ -95,6 +112,7 @@ def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int =
                 source="feather.area_fraction (0 without feathers)")
     g.signal("n_up", "-side*sin(theta)*zb_y + cos(theta)*zb_z")
     wc = wing_coefficients(p, geom)
+    slopes, roll_slopes = wing_strip_slopes(p, geom, m_strips)
     n_vec = ("0", "-side*sin(theta)", "cos(theta)")
     a_vec = ("-1", "0", "0")
     g.parameter("xn0", 0.0, unit="m", source="set by the vehicle: the body's world x")
@@ -124,9 +142,10 @@ def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int =
                  for i in range(1, feathers + 1) if _overlap(i, feathers, j, m_strips) > 0]
         factor = f"1 - gms*a_f*({' + '.join(vents)})" if vents else "1"
         r = ("x_w", f"side*(y_r + {s}*cos(theta))", f"{s}*sin(theta)")
-        add_strip(g, f"s{j}", r=r, n=n_vec, a=a_vec, area=f"c*{dl}", chord="c", coeffs=wc,
+        cj = StripCoefficients(slopes[j - 1], wc.cd0, wc.aspect_ratio, wc.oswald, wc.stall_deg)
+        add_strip(g, f"s{j}", r=r, n=n_vec, a=a_vec, area=f"c*{dl}", chord="c", coeffs=cj,
                   wind_up=f"gust{j}", delta="i_w", lag=lag, flap={"w": s},
-                  area_factor=factor)
+                  area_factor=factor, roll_slope=roll_slopes[j - 1])
         g.output(f"s{j}_xn", f"xn0 + R11*x_w + R12*({r[1]}) + R13*({r[2]})")
         g.output(f"s{j}_yn", f"yn0 + R21*x_w + R22*({r[1]}) + R23*({r[2]})")
         root_terms.append(f"s{j}_Rn.e*({s})")
