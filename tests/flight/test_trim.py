@@ -117,10 +117,12 @@ def test_classic_modes_are_named_with_their_numbers(glider, trim):
 
 def test_phugoid_tends_to_lanchester_as_the_vehicle_gets_heavy(params, glider, trim):
     """Lanchester's pi sqrt(2) V / g assumes the phugoid far slower than the pitch
-    dynamics (a large mass parameter mu = 2 m / (rho S c)). This bird is light
-    (mu = 12): its phugoid is about 50 % longer than Lanchester's. Thinning the air
-    tenfold and a hundredfold (mu x 10, x 100, same lift coefficient at V sqrt(k))
-    brings the period to Lanchester's within 10 % and 2 %."""
+    dynamics (a large mass parameter mu = 2 m / (rho S c)) and the incidence held by a
+    stiff pitch. This bird is light (mu = 12) and, with the wing's downwash at the tail,
+    its static margin is small (5 % of the chord): its phugoid is about twice
+    Lanchester's. Thinning the air tenfold, a hundredfold and a thousandfold (mu x 10,
+    x 100, x 1000, same lift coefficient at V sqrt(k)) brings the period monotonically to
+    Lanchester's: within 3 % at x 100, 1 % at x 1000."""
     def ratio(fv, r):
         ph = next(m for m in flight_modes(fv, r) if m.name == "phugoid")
         return ph.period_s / lanchester_period(r.speed_m_s)
@@ -128,15 +130,15 @@ def test_phugoid_tends_to_lanchester_as_the_vehicle_gets_heavy(params, glider, t
     nominal = ratio(glider, trim)
     assert nominal > 1.25  # outside 25 %: the reason is the small mass parameter
     got = []
-    for k in (10.0, 100.0):
+    for k in (10.0, 100.0, 1000.0):
         fv = FlyingVehicle.build(params, strips=8,
                                  overrides={"flight.air_density": 1.225 / k})
         r = glide_trim(fv, 8.0 * math.sqrt(k))
         assert r.converged
         got.append(ratio(fv, r))
-    assert abs(got[0] - 1) < 0.10
-    assert abs(got[1] - 1) < 0.02
-    assert nominal > got[0] > got[1]
+    assert nominal > got[0] > got[1] > got[2] > 1.0
+    assert abs(got[1] - 1) < 0.03
+    assert abs(got[2] - 1) < 0.01
 
 
 def test_a_glide_below_the_stall_speed_reports_its_failure(glider):

@@ -14,7 +14,13 @@ import featherbond.bondgraph as fb
 from featherbond.bondgraph import BondGraph, MSf, One
 from featherbond.bondgraph.errors import ParameterError
 from featherbond.flight import FlightGeometry, FlyingVehicle
-from featherbond.flight.strips import LAGS, StripCoefficients, add_strip, spanwise_lift_slopes
+from featherbond.flight.strips import (
+    LAGS,
+    StripCoefficients,
+    add_strip,
+    spanwise_lift_slopes,
+    tail_downwash_gradient,
+)
 from featherbond.flight.trim import state_at
 from featherbond.uav import VehicleParameters
 
@@ -122,6 +128,33 @@ def test_roll_damping_of_every_spanwise_loading_lies_below_the_strip_theory_boun
     assert weissinger < prandtl < strip
 
 
+def test_tail_pitch_stiffness_in_the_wings_downwash_is_within_15_percent_of_the_vortex_lattice(
+        params):
+    """The horizontal tail's share of C_m_alpha (with tail minus without) against the VLM's
+    (-0.2016 - 0.3640 = -0.566 per rad, the wing's downwash at the tail in it): the tail's
+    own lifting-line slope and the downwash gradient of the wing's solution (0.37) give
+    -0.560. Without the downwash (``"strip"``) the tail's share is nearly twice the VLM's."""
+    vlm_tail = VLM_CM_ALPHA_WING_HTAIL - VLM_CM_ALPHA_WING
+    tails = {}
+    for loading in ("weissinger", "strip"):
+        with_tail = _pitch_stiffness(_wings(params, loading, with_tail=True), params)
+        tails[loading] = with_tail - _pitch_stiffness(_wings(params, loading), params)
+    assert abs(tails["weissinger"] / vlm_tail - 1) < 0.15
+    assert tails["strip"] / vlm_tail > 1.5
+
+
+def test_far_downwash_is_twice_the_lifting_lines_induced_angle():
+    """Behind the wing the trailing vortex sheet induces twice the downwash it induces on
+    the lifting line itself (Trefftz plane): far behind the mid span, d(epsilon)/d(alpha)
+    is twice Prandtl's induced angle there, ``1 - c_l(0) / a0`` per unit incidence."""
+    span, chord = 2.2, 0.28
+    far = tail_downwash_gradient(span, chord, 1e4 * span, 0.002 * span, "prandtl")
+    sym, _ = spanwise_lift_slopes(span, chord, 0.0, 200, "prandtl", centre=False)
+    induced = 1 - sym[0] / (2 * math.pi)
+    assert far == pytest.approx(2 * induced, rel=0.01)
+    assert tail_downwash_gradient(span, chord, 0.62, 0.5, "strip") == 0.0
+
+
 # -- the spanwise solution against Glauert's Fourier series ----------------------------
 
 
@@ -225,6 +258,17 @@ def test_unknown_spanwise_loading_gets_a_named_error():
     with pytest.raises(ParameterError) as err:
         FlightGeometry(spanwise_loading="vortex")
     assert err.value.parameter == "spanwise_loading"
+
+
+@pytest.mark.parametrize("kw, name", [({"distance": 0.0}, "distance"),
+                                      ({"tail_span": -0.5}, "tail_span"),
+                                      ({"method": "vlm"}, "spanwise_loading"),
+                                      ({"stations": 2}, "stations")])
+def test_nonphysical_tail_downwash_geometry_gets_a_named_error(kw, name):
+    args = {"span": 2.2, "chord": 0.28, "distance": 0.62, "tail_span": 0.5, **kw}
+    with pytest.raises(ParameterError) as err:
+        tail_downwash_gradient(**args)
+    assert err.value.parameter == name
 
 
 # -- Garrick's plunging airfoil -------------------------------------------------------

@@ -92,6 +92,89 @@ def _check_positive(**values: float) -> None:
             raise ParameterError(f"{name} = {v!r} must be positive and finite", parameter=name)
 
 
+def _downwash(edges: np.ndarray, px: np.ndarray | float, py: np.ndarray) -> np.ndarray:
+    """Downwash (positive down, per unit circulation) at the points ``(px, py)`` (``px``
+    aft of the bound vortices on ``x = 0``, in their plane) of the horseshoes whose bound
+    vortices span ``[edges[k], edges[k+1]]`` and whose trailing legs run to ``+inf``."""
+    px = np.broadcast_to(np.asarray(px, dtype=float), py.shape)[:, None]
+    d = np.zeros((py.size, edges.size - 1))
+    for sign, ye in ((1.0, edges[:-1]), (-1.0, edges[1:])):
+        dy = py[:, None] - ye[None, :]
+        d += sign * (1.0 + px / np.hypot(dy, px)) / (4 * math.pi * dy)
+    ahead = px > 0
+    if np.any(ahead):
+        xs = np.where(ahead, px, 1.0)
+        ya, yb = edges[None, :-1] - py[:, None], edges[None, 1:] - py[:, None]
+        bound = (yb / np.hypot(yb, xs) - ya / np.hypot(ya, xs)) / (4 * math.pi * xs)
+        d += np.where(ahead, bound, 0.0)
+    return d
+
+
+def _loading(span: float, chord: float, stations: int, method: str, a0: float
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Station edges and midpoints and the section lift coefficients per unit ``alpha``
+    (symmetric) and per unit ``p / V`` (rolling) of the lifting-line solution."""
+    n = 2 * stations
+    edges = -0.5 * span * np.cos(np.linspace(0.0, math.pi, n + 1))
+    y = 0.5 * (edges[1:] + edges[:-1])
+    if method == "weissinger":  # tangency at 3/4 chord: alpha = d Gamma / V
+        d = _downwash(edges, 0.5 * chord, y)
+        k = np.linalg.inv(0.5 * chord * d)  # c_l = 2 Gamma / (V c)
+    else:  # Prandtl: c_l = a0 (alpha - d Gamma / V), d on the lifting line
+        d = _downwash(edges, 0.0, y)
+        k = np.linalg.solve(np.eye(n) + 0.5 * a0 * chord * d, a0 * np.eye(n))
+    return edges, y, k @ np.ones(n), k @ y
+
+
+def tail_downwash_gradient(span: float, chord: float, distance: float, tail_span: float,
+                           method: str = "weissinger", stations: int = 200,
+                           a0: float = 2 * math.pi) -> float:
+    """``d(epsilon)/d(alpha)`` of the wing's symmetric loading at a tail in its plane.
+
+    The wing's lifting-line solution (:func:`spanwise_lift_slopes`, ``method``) per unit
+    incidence, its horseshoes' downwash ``w / V`` (bound and trailing vortices) averaged
+    over the tail's span at ``distance`` behind the wing's quarter-chord line. ``"strip"``
+    returns 0 (classic strip theory has no downwash at the tail).
+
+    Parameters
+    ----------
+    span, chord : float
+        The wing's full span and chord (m).
+    distance : float
+        From the wing's quarter-chord line to the tail's (m).
+    tail_span : float
+        The tail's span (m).
+    method : {"weissinger", "prandtl", "strip"}
+    stations : int
+        Horseshoes per half span (>= 8).
+    a0 : float
+        Section lift slope of ``"prandtl"`` (per rad).
+
+    Returns
+    -------
+    float
+        The downwash angle per unit wing incidence at the tail.
+
+    Raises
+    ------
+    ParameterError
+        For a non-positive span, chord, distance or tail span, or an unknown method.
+    """
+    _check_positive(span=span, chord=chord, distance=distance, tail_span=tail_span, a0=a0)
+    if method not in SPANWISE_LOADINGS:
+        raise ParameterError(f"spanwise_loading = {method!r}: choose one of "
+                             f"{', '.join(SPANWISE_LOADINGS)}", parameter="spanwise_loading")
+    if isinstance(stations, bool) or int(stations) != stations or stations < 8:
+        raise ParameterError(f"stations = {stations!r} must be a whole number >= 8",
+                             parameter="stations")
+    if method == "strip":
+        return 0.0
+    edges, _, cl_sym, _ = _loading(span, chord, int(stations), method, a0)
+    pts = (np.arange(40) + 0.5) / 40 * tail_span - 0.5 * tail_span
+    w = _downwash(edges, distance, pts) @ (0.5 * chord * cl_sym)  # Gamma / V = c c_l / 2
+    return float(np.mean(w))
+
+
 def spanwise_lift_slopes(span: float, chord: float, root_offset: float, strips: int,
                          method: str = "weissinger", stations: int = 200,
                          a0: float = 2 * math.pi, centre: bool = True
@@ -167,24 +250,7 @@ def spanwise_lift_slopes(span: float, chord: float, root_offset: float, strips: 
     if method == "strip":
         a = lifting_line_slope(span / chord, a0=a0)
         return (a,) * m, (a,) * m
-    n = 2 * int(stations)
-    edges = -0.5 * span * np.cos(np.linspace(0.0, math.pi, n + 1))
-    y = 0.5 * (edges[1:] + edges[:-1])
-    xc = 0.5 * chord if method == "weissinger" else 0.0
-    # downwash (positive down) at station i per unit circulation of horseshoe k
-    d = np.zeros((n, n))
-    for sign, ye in ((1.0, edges[:-1]), (-1.0, edges[1:])):
-        dy = y[:, None] - ye[None, :]
-        f = 1.0 + xc / np.hypot(dy, xc) if xc else 1.0
-        d += sign * f / (4 * math.pi * dy)
-    if xc:
-        ya, yb = edges[None, :-1] - y[:, None], edges[None, 1:] - y[:, None]
-        d += (yb / np.hypot(yb, xc) - ya / np.hypot(ya, xc)) / (4 * math.pi * xc)
-        # tangency at 3/4 chord: alpha = d Gamma / V, c_l = 2 Gamma / (V c)
-        k = np.linalg.inv(0.5 * chord * d)
-    else:  # c_l = a0 (alpha - d Gamma / V)
-        k = np.linalg.solve(np.eye(n) + 0.5 * a0 * chord * d, a0 * np.eye(n))
-    cl_sym, cl_roll = k @ np.ones(n), k @ y  # per unit alpha, per unit p / V
+    edges, y, cl_sym, cl_roll = _loading(span, chord, int(stations), method, a0)
     width = (0.5 * span - root_offset) / m
     sym, roll = [], []
     for j in range(m):
@@ -268,7 +334,8 @@ def add_strip(g: BondGraph, name: str, *, r: Sequence[str], n: Sequence[str],
               a: Sequence[str], area: str, chord: str, coeffs: StripCoefficients,
               wind_up: str, zb: Sequence[str] = ("zb_x", "zb_y", "zb_z"),
               delta: str = "0", lag: str | None = None, flap: Mapping[str, str] | None = None,
-              area_factor: str = "1", rho: str = "rho", roll_slope: float | None = None) -> None:
+              area_factor: str = "1", rho: str = "rho", roll_slope: float | None = None,
+              downwash: str | None = None) -> None:
     """Add one strip to ``g`` (which has the body's 1-junctions ``vx vy vz wx wy wz``).
 
     Parameters
@@ -300,6 +367,10 @@ def add_strip(g: BondGraph, name: str, *, r: Sequence[str], n: Sequence[str],
         The strip's attached lift slope (per rad) for the part of its incidence that the
         body's roll rate makes (an antisymmetric load, :func:`spanwise_lift_slopes`);
         ``None``: ``coeffs.slope`` for it too.
+    downwash : str, optional
+        The air's velocity along ``-n`` at the strip that another surface induces (m/s), an
+        expression (the wing's downwash at a tail): a further flow source on ``w_n``, like
+        the wind.
     """
     if lag is not None and lag not in LAGS:
         raise ParameterError(f"lag = {lag!r}: choose None or one of {', '.join(LAGS)}",
@@ -310,6 +381,9 @@ def add_strip(g: BondGraph, name: str, *, r: Sequence[str], n: Sequence[str],
         up = " + ".join(_mul(axis[k], zb[k]) for k in range(3) if not _is_zero(axis[k]))
         g.add(MSf(f"{junction}_wind", f"({wind_up})*({up or '0'})"))
         g.connect(f"{junction}_wind", junction)
+        if axis is n and downwash is not None:
+            g.add(MSf(f"{junction}_downwash", f"-({downwash})"))
+            g.connect(f"{junction}_downwash", junction)
         rxn = cross(r, axis)
         for k, c in enumerate("xyz"):
             if not _is_zero(axis[k]):

@@ -22,7 +22,11 @@ feathers at ``l/2``).
 
 :func:`tail` is a massless all-moving horizontal tail (two strips at ``+-b_t/4``,
 incidence ``i_t + elevator``, the input ``elevator`` in rad) and a vertical tail (one
-strip at half its height), ``tail_arm`` behind the centre of mass.
+strip at half its height), ``tail_arm`` behind the centre of mass. Unless
+``spanwise_loading="strip"``, the horizontal tail's slopes come from the same lifting-line
+solution of its own planform, and it sees the wing's downwash
+``eps_alpha * w_n,wing`` (:func:`~featherbond.flight.strips.tail_downwash_gradient`, the
+wing's relative normal air velocity at its quarter chord, quasi-steady: no downwash lag).
 """
 
 from __future__ import annotations
@@ -34,7 +38,13 @@ from ..uav.multibody import body_ports, gravity_parameters
 from ..uav.params import VehicleParameters
 from ..uav.wing import rigid_wing_body
 from .geometry import FlightGeometry
-from .strips import StripCoefficients, add_strip, lifting_line_slope, spanwise_lift_slopes
+from .strips import (
+    StripCoefficients,
+    add_strip,
+    lifting_line_slope,
+    spanwise_lift_slopes,
+    tail_downwash_gradient,
+)
 
 
 def check_strips(strips: int) -> int:
@@ -186,9 +196,22 @@ def tail(p: VehicleParameters, geom: FlightGeometry | None = None,
     gravity_parameters(g)
     body_ports(g)
     g.input("elevator", 0.0, unit="rad")
-    ht = StripCoefficients(lifting_line_slope(geom.htail_aspect_ratio,
-                                              e=geom.span_efficiency),
-                           geom.cd0, geom.htail_aspect_ratio, geom.oswald, geom.stall_deg)
+    if geom.spanwise_loading == "strip":
+        ht_slope = lifting_line_slope(geom.htail_aspect_ratio, e=geom.span_efficiency)
+        ht_roll, eps_alpha = None, 0.0
+    else:
+        (ht_slope,), (ht_roll,) = spanwise_lift_slopes(geom.htail_span, geom.htail_chord, 0.0,
+                                                       1, geom.spanwise_loading)
+        eps_alpha = tail_downwash_gradient(p["wing.span"], p["wing.chord"],
+                                           geom.tail_arm + geom.wing_ac_x, geom.htail_span,
+                                           geom.spanwise_loading)
+    g.parameter("x_w", geom.wing_ac_x, unit="m", source="flight geometry: wing_ac_x")
+    g.parameter("i_w", geom.wing_incidence, unit="rad", source="flight geometry: wing_incidence")
+    g.parameter("eps_alpha", eps_alpha, unit="1",
+                source=f"d(epsilon)/d(alpha) of the wing's {geom.spanwise_loading} loading "
+                       f"at the tail (tail_downwash_gradient)")
+    ht = StripCoefficients(ht_slope, geom.cd0, geom.htail_aspect_ratio, geom.oswald,
+                           geom.stall_deg)
     vt = StripCoefficients(lifting_line_slope(geom.vtail_aspect_ratio,
                                               e=geom.span_efficiency),
                            geom.cd0, geom.vtail_aspect_ratio, geom.oswald, geom.stall_deg)
@@ -201,9 +224,14 @@ def tail(p: VehicleParameters, geom: FlightGeometry | None = None,
            "v": ("-l_t", "0", "h_v/2")}
     for tag in ("h1", "h2"):
         g.input(f"gust_{tag}", 0.0, unit="m/s")
+        # the wing's relative air at its quarter chord, with the wind at this strip (a
+        # world-fixed field reaches the tail when the wing's downwash of it does)
+        wn_w = f"(gust_{tag}*zb_z - vz.f + x_w*wy.f)"
+        wa_w = f"(vx.f - gust_{tag}*zb_x)"
         add_strip(g, tag, r=pts[tag], n=("0", "0", "1"), a=("-1", "0", "0"),
                   area="b_t*c_t/2", chord="c_t", coeffs=ht, wind_up=f"gust_{tag}",
-                  delta="i_t + elevator", lag=lag)
+                  delta="i_t + elevator", lag=lag, roll_slope=ht_roll,
+                  downwash=f"eps_alpha*({wn_w}*cos(i_w) + {wa_w}*sin(i_w))")
     g.input("gust_v", 0.0, unit="m/s")
     add_strip(g, "v", r=pts["v"], n=("0", "1", "0"), a=("-1", "0", "0"), area="h_v*c_v",
               chord="c_v", coeffs=vt, wind_up="gust_v", lag=lag)

@@ -14,8 +14,9 @@ eigenvalue is assigned to the group of states with the largest participation fac
 (``|w_i v_i|``, left and right eigenvectors: scale-free): longitudinal rigid body (surge,
 heave, pitch rate, pitch), lateral (sway, roll rate, yaw rate, roll), feathers, motors,
 unsteady lag. Longitudinal: the slowest oscillatory pair is the phugoid, the faster
-roots the short period. Lateral: the oscillatory pair is the Dutch roll, the fastest
-real root the roll subsidence, the slowest the spiral.
+roots the short period (two stable real roots with no second pair: the short period
+overdamped, named as one mode with both roots). Lateral: the oscillatory pair is the
+Dutch roll, the fastest real root the roll subsidence, the slowest the spiral.
 """
 
 from __future__ import annotations
@@ -330,6 +331,11 @@ def flight_modes(fv: FlyingVehicle, trim: TrimResult) -> list[Mode]:
                 out.append(_mode("phugoid", osc[0], grp))
             for ev in osc[1:]:
                 out.append(_mode("short period", ev, grp))
+            fast = [ev for ev in real if abs(ev[0]) > 1.0 and ev[0].real < 0]
+            if len(osc) < 2 and len(fast) >= 2:  # an overdamped short period: two real roots
+                pair = fast[:2]
+                out.append(_overdamped("short period", [pair[0][0], pair[1][0]], grp))
+                real = [ev for ev in real if ev not in pair]
             for ev in real:
                 out.append(_mode("short period (real root)" if abs(ev[0]) > 1.0 else
                                  "longitudinal (real root)", ev, grp))
@@ -365,6 +371,16 @@ def _mode(name: str, ev: list[complex], group: str) -> Mode:
     period = 2 * math.pi / abs(lam.imag) if abs(lam.imag) > 1e-12 else None
     tc = -1.0 / lam.real if abs(lam.real) > 1e-14 else math.inf
     return Mode(name, ev, period, zeta, tc, group)
+
+
+def _overdamped(name: str, ev: list[complex], group: str) -> Mode:
+    """A second-order mode whose two roots are real and stable: ``lambda^2 + 2 zeta w
+    lambda + w^2`` with ``w^2 = l1 l2``, ``zeta = -(l1 + l2) / (2 w) >= 1``; no period, the
+    time constant of the slower root."""
+    l1, l2 = ev[0].real, ev[1].real
+    w = math.sqrt(l1 * l2)
+    slow = max(l1, l2)
+    return Mode(name, ev, None, -(l1 + l2) / (2 * w), -1.0 / slow, group)
 
 
 def lanchester_period(speed: float, g: float = 9.81) -> float:
