@@ -331,9 +331,9 @@ def flight_modes(fv: FlyingVehicle, trim: TrimResult) -> list[Mode]:
                 out.append(_mode("phugoid", osc[0], grp))
             for ev in osc[1:]:
                 out.append(_mode("short period", ev, grp))
-            fast = [ev for ev in real if abs(ev[0]) > 1.0 and ev[0].real < 0]
-            if len(osc) < 2 and len(fast) >= 2:  # an overdamped short period: two real roots
-                pair = fast[:2]
+            fast_sp = [ev for ev in real if abs(ev[0]) > 1.0 and ev[0].real < 0]
+            if len(osc) < 2 and len(fast_sp) >= 2:  # an overdamped short period: two real roots
+                pair = fast_sp[:2]
                 out.append(_overdamped("short period", [pair[0][0], pair[1][0]], grp))
                 real = [ev for ev in real if ev not in pair]
             for ev in real:
