@@ -51,6 +51,7 @@ lift's size, never its direction: the strip stays passive.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -110,6 +111,7 @@ def _downwash(edges: np.ndarray, px: np.ndarray | float, py: np.ndarray) -> np.n
     return d
 
 
+@functools.lru_cache(maxsize=32)
 def _loading(span: float, chord: float, stations: int, method: str, a0: float
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Station edges and midpoints and the section lift coefficients per unit ``alpha``
@@ -117,13 +119,16 @@ def _loading(span: float, chord: float, stations: int, method: str, a0: float
     n = 2 * stations
     edges = -0.5 * span * np.cos(np.linspace(0.0, math.pi, n + 1))
     y = 0.5 * (edges[1:] + edges[:-1])
+    rhs = np.stack([np.ones(n), y], axis=1)  # alpha = 1 and alpha = y (per unit p / V)
     if method == "weissinger":  # tangency at 3/4 chord: alpha = d Gamma / V
         d = _downwash(edges, 0.5 * chord, y)
-        k = np.linalg.inv(0.5 * chord * d)  # c_l = 2 Gamma / (V c)
+        cl = np.linalg.solve(0.5 * chord * d, rhs)  # c_l = 2 Gamma / (V c)
     else:  # Prandtl: c_l = a0 (alpha - d Gamma / V), d on the lifting line
         d = _downwash(edges, 0.0, y)
-        k = np.linalg.solve(np.eye(n) + 0.5 * a0 * chord * d, a0 * np.eye(n))
-    return edges, y, k @ np.ones(n), k @ y
+        cl = np.linalg.solve(np.eye(n) + 0.5 * a0 * chord * d, a0 * rhs)
+    for a in (edges, y, cl):
+        a.setflags(write=False)  # cached: shared by every caller
+    return edges, y, cl[:, 0], cl[:, 1]
 
 
 def tail_downwash_gradient(span: float, chord: float, distance: float, tail_span: float,
