@@ -358,3 +358,43 @@ def test_add_strip_rejects_a_nonpositive_roll_slope():
                   chord="1", coeffs=StripCoefficients(5.0, 0.0, 8.0), wind_up="0",
                   roll_slope=-1.0)
     assert err.value.parameter == "roll_slope"
+
+
+# -- the twist schedule (SmartBird's active torsion) ------------------------------------
+
+
+def _flapping_thrust(params: VehicleParameters, twist: float) -> tuple[float, float]:
+    """Mean aerodynamic force of both wings along body x over the last 2 s of a 4 s flapping
+    run from 9 m/s (M = 4, the orbit's gear, elevator -0.08 rad), and the run's least air
+    power."""
+    from featherbond.flight.orbit import GEAR_RATIO
+
+    fv = FlyingVehicle.build(params, strips=4, mode="flap",
+                             overrides={"motor.gear_ratio": GEAR_RATIO},
+                             geom=FlightGeometry(twist_ratio=twist))
+    r = fv.simulate(4.0, x0=state_at(fv, (9.0, 0.0, -0.6)), n_out=2001,
+                    inputs={"tail.elevator": -0.08})
+    assert r.success, r.message
+    t = np.asarray(r.t)
+    sel = t >= 2.0
+    thrust = np.asarray(r["wing_l.thrust"]) + np.asarray(r["wing_r.thrust"])
+    return float(np.mean(thrust[sel])), float(np.min(np.asarray(r["aero_power"])))
+
+
+def test_twist_schedule_raises_the_cycle_mean_thrust_of_the_flapping_wing(params):
+    """SmartBird's active torsion: turning each strip nose down on the downstroke (and up on
+    the upstroke) by half its plunge angle at 9 m/s keeps the outer strips out of stall
+    while their lift stays tilted forward; from the same start and drive, the wings' mean
+    forward force over two flap periods rises by 10 % (0.98 N to 1.08 N at twist_ratio
+    0.5). The strips stay passive with the twist."""
+    plain, p_min = _flapping_thrust(params, 0.0)
+    twisted, t_min = _flapping_thrust(params, 0.5)
+    assert twisted > 1.05 * plain > 0
+    assert min(p_min, t_min) >= -1e-12
+
+
+@pytest.mark.parametrize("value", [-0.1, 1.5, float("nan")])
+def test_nonphysical_twist_ratio_gets_a_named_error(value):
+    with pytest.raises(ParameterError) as err:
+        FlightGeometry(twist_ratio=value)
+    assert err.value.parameter == "twist_ratio"

@@ -48,7 +48,8 @@ class FlightGeometry:
     Downwash at the tail is not modelled (it would lower the tail's effective slope).
     ``spanwise_loading`` names the wing's spanwise lift model
     (:func:`~featherbond.flight.strips.spanwise_lift_slopes`): ``"weissinger"`` (default),
-    ``"prandtl"`` or ``"strip"``.
+    ``"prandtl"`` or ``"strip"``. ``twist_ratio`` (0: off) turns the flapping wing's
+    strips by a share of their plunge angle (SmartBird's active torsion).
     """
 
     wing_ac_x: float = 0.02
@@ -64,6 +65,8 @@ class FlightGeometry:
     vtail_chord: float = 0.16
     wing_incidence: float = 0.0
     spanwise_loading: str = "weissinger"
+    twist_ratio: float = 0.0
+    twist_speed: float = 9.0
 
     def __post_init__(self) -> None:
         if self.spanwise_loading not in SPANWISE_LOADINGS:
@@ -77,6 +80,12 @@ class FlightGeometry:
                 raise ParameterError(f"flight geometry {f.name} = {v!r} is not finite",
                                      parameter=f.name)
             if f.name in ("wing_ac_x", "htail_incidence", "wing_incidence"):
+                continue
+            if f.name == "twist_ratio":
+                if not 0 <= v <= 1:
+                    raise ParameterError(f"twist_ratio = {v!r} must lie in [0, 1] (1 cancels "
+                                         f"the strip's whole plunge angle)",
+                                         parameter="twist_ratio")
                 continue
             if v <= 0:
                 raise ParameterError(f"flight geometry {f.name} = {v!r} is non-physical: it "

@@ -14,6 +14,13 @@ incidence that the body's roll rate makes, both falling toward the tip;
 ``spanwise_loading="strip"`` gives every strip the lifting-line slope of the whole wing's
 ``AR = b^2 / S`` (``S = b c``).
 
+Twist (``geom.twist_ratio``, SmartBird's active torsion, off by default): strip ``j``'s
+incidence is ``i_w + twist_ratio * s_j theta' / twist_speed``, nose down on the downstroke
+(``theta' < 0``) by that share of its plunge angle at the design speed, so the outer
+strips keep attached flow while their lift tilts forward. The twist is kinematic: its
+actuator and the strips' pitch-rate loads are not modelled. Output ``thrust``: the wing's
+aerodynamic force along body ``x``.
+
 Feathers: feather ``i`` covers the span ``[(i-1) l/N, i l/N]`` and, open by ``o_i``
 (0..1), removes ``area_fraction * o_i`` of the area it covers; strip ``j`` carries
 ``1 - gms * area_fraction * sum_i overlap_ij o_i`` of its area (``overlap_ij`` the share
@@ -118,6 +125,10 @@ def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int =
     g.parameter("rho", p["flight.air_density"], unit="kg/m^3", positive=True,
                 source=src("flight.air_density").source)
     g.parameter("gms", 1.0, unit="1", source="1: the feathers' vents act; 0: held shut")
+    if geom.twist_ratio:
+        g.parameter("twist", geom.twist_ratio, unit="1", source="flight geometry: twist_ratio")
+        g.parameter("twist_speed", geom.twist_speed, unit="m/s", positive=True,
+                    source="flight geometry: twist_speed")
     g.parameter("a_f", p["feather.area_fraction"] if feathers else 0.0, unit="1",
                 source="feather.area_fraction (0 without feathers)")
     g.signal("n_up", "-side*sin(theta)*zb_y + cos(theta)*zb_z")
@@ -153,8 +164,9 @@ def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int =
         factor = f"1 - gms*a_f*({' + '.join(vents)})" if vents else "1"
         r = ("x_w", f"side*(y_r + {s}*cos(theta))", f"{s}*sin(theta)")
         cj = StripCoefficients(slopes[j - 1], wc.cd0, wc.aspect_ratio, wc.oswald, wc.stall_deg)
+        delta = f"i_w + twist*({s})*w.f/twist_speed" if geom.twist_ratio else "i_w"
         add_strip(g, f"s{j}", r=r, n=n_vec, a=a_vec, area=f"c*{dl}", chord="c", coeffs=cj,
-                  wind_up=f"gust{j}", delta="i_w", lag=lag, flap={"w": s},
+                  wind_up=f"gust{j}", delta=delta, lag=lag, flap={"w": s},
                   area_factor=factor, roll_slope=roll_slopes[j - 1])
         g.output(f"s{j}_xn", f"xn0 + R11*x_w + R12*({r[1]}) + R13*({r[2]})")
         g.output(f"s{j}_yn", f"yn0 + R21*x_w + R22*({r[1]}) + R23*({r[2]})")
@@ -163,6 +175,7 @@ def strip_wing(p: VehicleParameters, side: int, strips: int = 8, feathers: int =
     for c in "xyz":
         g.output(f"aero_M{c}", " + ".join(f"s{j}_M{c}" for j in range(1, m_strips + 1)))
     g.output("normal_force", " + ".join(force_terms))
+    g.output("thrust", "-(" + " + ".join(f"s{j}_Ra.e" for j in range(1, m_strips + 1)) + ")")
     g.output("root_moment", " + ".join(root_terms))
     g.output("aero_power", " + ".join(f"s{j}_power" for j in range(1, m_strips + 1)))
     g.output("theta", "theta")
