@@ -12,6 +12,9 @@ from dataclasses import dataclass, fields
 
 from ..bondgraph.errors import ParameterError
 
+#: the spanwise loading models (kept here, not imported from .strips: geometry is a leaf)
+SPANWISE_LOADINGS = ("weissinger", "prandtl", "strip")
+
 #: field -> (unit, source)
 SOURCES: dict[str, tuple[str, str]] = {
     "wing_ac_x": ("m", "assumption: the wing's quarter-chord line 2 cm ahead of the centre "
@@ -30,6 +33,10 @@ SOURCES: dict[str, tuple[str, str]] = {
     "vtail_height": ("m", "assumption: vertical tail height"),
     "vtail_chord": ("m", "assumption: vertical tail chord"),
     "wing_incidence": ("rad", "assumption: wing rigged at zero incidence to the body x axis"),
+    "spanwise_loading": ("", "theory: the wing strips' lift slopes from Weissinger's extended "
+                         "lifting line of the planform, per strip and per load case (symmetric, "
+                         "rolling); 'prandtl' for Prandtl's lifting line, 'strip' for one "
+                         "lifting-line slope on every strip"),
 }
 
 
@@ -39,6 +46,10 @@ class FlightGeometry:
 
     The tail is massless (its mass is not known; its inertia is left in the body's).
     Downwash at the tail is not modelled (it would lower the tail's effective slope).
+    ``spanwise_loading`` names the wing's spanwise lift model
+    (:func:`~featherbond.flight.strips.spanwise_lift_slopes`): ``"weissinger"`` (default),
+    ``"prandtl"`` or ``"strip"``. ``twist_ratio`` (0: off) turns the flapping wing's
+    strips by a share of their plunge angle (SmartBird's active torsion).
     """
 
     wing_ac_x: float = 0.02
@@ -53,14 +64,28 @@ class FlightGeometry:
     vtail_height: float = 0.2
     vtail_chord: float = 0.16
     wing_incidence: float = 0.0
+    spanwise_loading: str = "weissinger"
+    twist_ratio: float = 0.0
+    twist_speed: float = 9.0
 
     def __post_init__(self) -> None:
+        if self.spanwise_loading not in SPANWISE_LOADINGS:
+            raise ParameterError(f"spanwise_loading = {self.spanwise_loading!r}: choose one of "
+                                 f"{', '.join(SPANWISE_LOADINGS)}", parameter="spanwise_loading")
         for f in fields(self):
+            if f.name == "spanwise_loading":
+                continue
             v = getattr(self, f.name)
             if not math.isfinite(v):
                 raise ParameterError(f"flight geometry {f.name} = {v!r} is not finite",
                                      parameter=f.name)
             if f.name in ("wing_ac_x", "htail_incidence", "wing_incidence"):
+                continue
+            if f.name == "twist_ratio":
+                if not 0 <= v <= 1:
+                    raise ParameterError(f"twist_ratio = {v!r} must lie in [0, 1] (1 cancels "
+                                         f"the strip's whole plunge angle)",
+                                         parameter="twist_ratio")
                 continue
             if v <= 0:
                 raise ParameterError(f"flight geometry {f.name} = {v!r} is non-physical: it "
@@ -85,6 +110,6 @@ class FlightGeometry:
     def vtail_aspect_ratio(self) -> float:
         return self.vtail_height / self.vtail_chord
 
-    def rows(self) -> list[tuple[str, float, str, str]]:
+    def rows(self) -> list[tuple[str, float | str, str, str]]:
         """``(name, value, unit, source)`` of every field, for reports."""
         return [(f.name, getattr(self, f.name), *SOURCES[f.name]) for f in fields(self)]
