@@ -4,6 +4,7 @@ costs, H2 norms, and robustness to the aerodynamic lift slope and the feather pa
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -72,23 +73,31 @@ def robustness(plant: DesignPlant, designs: Mapping[str, Design],
                ) -> list[dict[str, Any]]:
     """The nominal designs on perturbed plants: each feather parameter of
     :data:`FEATHER_PARAMETERS` and the wing's lift slope at ``1 +- 30 %``; per case the
-    closed-loop largest real part of every design (and the passive vehicle).
+    closed-loop largest real part of every design (and the passive vehicle), and ``at``:
+    the perturbed vehicle's own trim, or, when it has none at the design speed, the
+    nominal trim's state (the perturbed dynamics about the nominal flight condition).
 
     ``cases``: ``(label, vehicle-file overrides, flight geometry or None)``; default the
-    study above (the lift slope through ``FlightGeometry.lift_slope_scale`` when the
-    geometry has it).
+    study above (the wing's lift slope through ``FlightGeometry.lift_slope_scale``).
     """
     if cases is None:
         cases = default_cases(plant)
     rows = []
     for label, over, geom in cases:
-        row: dict[str, Any] = {"case": label}
+        row: dict[str, Any] = {"case": label, "at": "own trim"}
         try:
             pert = design_plant(plant.spec, overrides=dict(over), geom=geom)
         except ControlDesignError as exc:
-            row["error"] = str(exc)
-            rows.append(row)
-            continue
+            # no glide at this speed (e.g. a lower lift slope stalls): the perturbed
+            # vehicle's dynamics about the nominal trim's state instead, said so
+            try:
+                pert = design_plant(plant.spec, overrides=dict(over), geom=geom,
+                                    at=plant.trim)
+            except ControlDesignError as exc2:
+                row["error"] = f"{exc}; at the nominal trim: {exc2}"
+                rows.append(row)
+                continue
+            row["at"] = f"the nominal trim's state (own trim: {exc})"
         row["passive"] = float(np.max(np.real(np.linalg.eigvals(pert.A))))
         for name, d in designs.items():
             row[name] = max(float(np.max(np.real(np.linalg.eigvals(closed_loop(pert, d, s))))
@@ -105,12 +114,9 @@ def default_cases(plant: DesignPlant) -> list[tuple[str, dict[str, float], Any]]
         for f in (1 - PERTURBATION, 1 + PERTURBATION):
             cases.append((f"{name} x{f:.1f}", {name: p[name] * f}, None))
     geom = plant.vehicle.geom
-    if hasattr(geom, "lift_slope_scale"):
-        import dataclasses
-
-        for f in (1 - PERTURBATION, 1 + PERTURBATION):
-            cases.append((f"lift slope x{f:.1f}", {},
-                          dataclasses.replace(geom, **{"lift_slope_scale": f})))
+    for f in (1 - PERTURBATION, 1 + PERTURBATION):
+        cases.append((f"wing lift slope x{f:.1f}", {},
+                      dataclasses.replace(geom, lift_slope_scale=f)))
     return cases
 
 

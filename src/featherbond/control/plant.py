@@ -202,7 +202,8 @@ def _lag(spec: ControllerSpec) -> str | None:
 
 
 def design_plant(spec: ControllerSpec, vehicle: FlyingVehicle | None = None,
-                 overrides: dict[str, float] | None = None, geom: Any = None) -> DesignPlant:
+                 overrides: dict[str, float] | None = None, geom: Any = None,
+                 at: TrimResult | None = None) -> DesignPlant:
     """Build, trim, linearize and reduce the vehicle of ``spec`` (module docstring).
 
     Parameters
@@ -215,6 +216,10 @@ def design_plant(spec: ControllerSpec, vehicle: FlyingVehicle | None = None,
         study's feather parameters.
     geom : FlightGeometry, optional
         The aerodynamic geometry (default :class:`~featherbond.flight.FlightGeometry`).
+    at : TrimResult, optional
+        Linearize at this point instead of solving the trim (the robustness study's
+        fallback for a perturbed vehicle that cannot glide at the design speed: the
+        nominal trim's state, not an equilibrium of the perturbed vehicle).
 
     Returns
     -------
@@ -232,7 +237,7 @@ def design_plant(spec: ControllerSpec, vehicle: FlyingVehicle | None = None,
                                         overrides=overrides, geom=geom)
     ib = bias_current(fv, dp["bias_deflection"])
     held = {n: ib for n in input_names(fv, "i_cmd")}
-    tr = glide_trim(fv, dp["speed"], vents="active", inputs=held)
+    tr = at if at is not None else glide_trim(fv, dp["speed"], vents="active", inputs=held)
     if not tr.converged:
         raise ControlDesignError(
             f"the gliding trim at {dp['speed']} m/s with the feathers biased to "

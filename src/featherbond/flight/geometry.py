@@ -33,6 +33,8 @@ SOURCES: dict[str, tuple[str, str]] = {
     "vtail_height": ("m", "assumption: vertical tail height"),
     "vtail_chord": ("m", "assumption: vertical tail chord"),
     "wing_incidence": ("rad", "assumption: wing rigged at zero incidence to the body x axis"),
+    "lift_slope_scale": ("1", "1: the theory; a robustness study's factor on every wing strip's "
+                         "attached-flow lift slope (featherbond.control.analysis)"),
     "spanwise_loading": ("", "theory: the wing strips' lift slopes from Weissinger's extended "
                          "lifting line of the planform, per strip and per load case (symmetric, "
                          "rolling); 'prandtl' for Prandtl's lifting line, 'strip' for one "
@@ -67,6 +69,7 @@ class FlightGeometry:
     spanwise_loading: str = "weissinger"
     twist_ratio: float = 0.0
     twist_speed: float = 9.0
+    lift_slope_scale: float = 1.0
 
     def __post_init__(self) -> None:
         if self.spanwise_loading not in SPANWISE_LOADINGS:

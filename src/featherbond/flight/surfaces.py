@@ -73,12 +73,15 @@ def wing_coefficients(p: VehicleParameters, geom: FlightGeometry) -> StripCoeffi
 def wing_strip_slopes(p: VehicleParameters, geom: FlightGeometry,
                       strips: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The wing strips' lift slopes (symmetric, rolling), root to tip, of
-    ``geom.spanwise_loading`` on the vehicle's planform (span, chord, root offset)."""
+    ``geom.spanwise_loading`` on the vehicle's planform (span, chord, root offset), times
+    ``geom.lift_slope_scale`` (1 but in a robustness study)."""
+    k = geom.lift_slope_scale
     if geom.spanwise_loading == "strip":
-        a = wing_coefficients(p, geom).slope
+        a = wing_coefficients(p, geom).slope * k
         return (a,) * strips, (a,) * strips
-    return spanwise_lift_slopes(p["wing.span"], p["wing.chord"], p["body.root_offset"], strips,
-                                geom.spanwise_loading)
+    sym, roll = spanwise_lift_slopes(p["wing.span"], p["wing.chord"], p["body.root_offset"],
+                                     strips, geom.spanwise_loading)
+    return tuple(k * v for v in sym), tuple(k * v for v in roll)
 
 
 def _overlap(i: int, n: int, j: int, m: int) -> float:

@@ -88,15 +88,16 @@ def _robust_table(rows: list[dict[str, Any]], designs: list[str]) -> Table:
     out: list[list[Cell | str]] = []
     for r in rows:
         if "error" in r:
-            out.append([r["case"], r["error"]] + ["—"] * len(designs))
+            out.append([r["case"], "—", r["error"]] + ["—"] * len(designs))
             continue
-        cells: list[Cell | str] = [r["case"], _v(r["passive"], 4)]
+        at = "own trim" if r.get("at", "own trim") == "own trim" else "nominal trim's state"
+        cells: list[Cell | str] = [r["case"], at, _v(r["passive"], 4)]
         for d in designs:
             v = r[d]
             cells.append(Cell(_v(v, 4), badges=[Badge("stable" if v < 0 else "unstable",
                                                       "ok" if v < 0 else "bad")]))
         out.append(cells)
-    return Table(["perturbed plant", "passive"] + designs, out,
+    return Table(["perturbed plant", "linearized at", "passive"] + designs, out,
                  heading="Robustness: closed-loop max Re (1/s) of the nominal designs on "
                          "perturbed plants")
 
