@@ -148,7 +148,6 @@ class Start:
 def starts(plant: DesignPlant) -> dict[str, Start]:
     """The trims every configuration starts from (module docstring)."""
     fv = plant.vehicle
-    sysm = fv.system
     out: dict[str, Start] = {}
     for cfg, vents in (("no_gms", "shut"), ("passive", "active")):
         tr = glide_trim(fv, plant.spec.design_point["speed"], vents=vents)
@@ -164,7 +163,6 @@ def starts(plant: DesignPlant) -> dict[str, Start]:
     y0 = plant.model.output(tr.x, tr.u)
     for cfg in ("lqr", "h2", "hybrid"):
         out[cfg] = Start(cfg, plant.model, tr.x, dict(fixed), y0)
-    del sysm
     return out
 
 
