@@ -288,8 +288,9 @@ def nonlinear_resistive_loop() -> fb.BondGraph:
 
 
 def test_nonlinear_algebraic_loop_is_rejected_naming_the_torn_bond():
+    # refused when the explicit ODE is required (the default dae="auto" keeps a DAE)
     with pytest.raises(fb.AlgebraicLoopError, match=r"not linear.*\blink\b") as info:
-        fb.derive(nonlinear_resistive_loop())
+        fb.derive(nonlinear_resistive_loop(), dae="never")
     assert info.value.bonds == ("link",)
     assert info.value.elements  # the element computing the torn variable
     assert set(info.value.elements) <= {"s", "p"}
@@ -336,7 +337,7 @@ def test_nonlinear_dependent_storage_is_rejected():
     g = ex.geared_inertias()
     g.elements["J2"].law = "p/0.05 + p**3"
     with pytest.raises(fb.DerivativeCausalityError, match=r"I J2 .*nonlinear law") as info:
-        fb.derive(g)
+        fb.derive(g, dae="never")
     assert info.value.elements == ("J2",)
 
 

@@ -65,12 +65,13 @@ def test_law_form_of_a_linear_dependent_inertia_matches_the_parameter_form():
         assert np.allclose(lawful.output(x), plain.output(x), rtol=1e-14)
 
 
-def test_law_without_a_unique_inverse_stays_refused_by_name():
+def test_law_without_a_unique_inverse_is_refused_by_name_without_the_dae_path():
     g = ex.geared_inertias()
     g.elements["J2"].law = "p**2"  # two inverses
     with pytest.raises(fb.DerivativeCausalityError, match=r"I J2 .*nonlinear law 'p\*\*2' "
                                                           r"that SymPy cannot invert"):
-        fb.derive(g)
+        fb.derive(g, dae="never")
+    assert fb.derive(g).kind == "dae"  # the default keeps it as a DAE (tests/engine/test_dae.py)
 
 
 def test_inverse_laws_found_and_refused():

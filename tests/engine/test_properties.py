@@ -20,6 +20,7 @@ from hypothesis import event, given, note  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 import featherbond.bondgraph as fb  # noqa: E402
+from featherbond.bondgraph.dae import consistent_initial  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "models"
 
@@ -120,8 +121,17 @@ def test_random_bond_graphs_derive_conserve_power_and_linearize_exactly_or_raise
     rng = np.random.default_rng(seed)
     x = rng.uniform(-1, 1, model.n_states)
     t = float(rng.uniform(0, 1))
+    xz = x
+    if system.kind == "dae":  # the algebraic unknowns at that point (or a named refusal)
+        try:
+            xz = np.concatenate([x, consistent_initial(model, x, t0=t)])
+        except (fb.InconsistentInitialError, fb.DAEIndexError) as exc:
+            note(f"DAE point refused: {type(exc).__name__}: {exc}")
+            event(f"DAE point refused: {type(exc).__name__}")
+            return
+        event("derived as a DAE")
     # power conservation of the junctions and two-ports, at a random point
-    res = junction_power_residuals(model, x, t)
+    res = junction_power_residuals(model, xz, t)
     assert max(res, default=0.0) < 1e-9
     # exact linearization equals central finite differences
     lin = fb.linearize(model, x0=x, t0=t)

@@ -11,7 +11,7 @@ import pytest
 import featherbond.bondgraph as fb
 from featherbond.bondgraph import examples as ex
 
-ALL_METHODS = ["bdf", "adams", "rk45", "radau", "lsoda"]
+ALL_METHODS = ["bdf", "adams", "rk45", "radau", "lsoda", "idas"]
 
 
 def compiled(graph: fb.BondGraph) -> fb.CompiledModel:

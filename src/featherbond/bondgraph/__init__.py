@@ -38,9 +38,11 @@ from .errors import (
     BondGraphError,
     CausalityConflictError,
     ConnectionError_,
+    DAEIndexError,
     DerivativeCausalityError,
     DuplicateNameError,
     ExpressionError,
+    InconsistentInitialError,
     ModelEditError,
     ModelFileError,
     ModelValidationError,
@@ -78,4 +80,5 @@ __all__ = [
     "SOLVERS", "EnergyAudit", "SimulationResult", "Solver", "energy_audit", "register_solver",
     "simulate", "DrawingError", "dot_available", "draw_svg", "to_graphviz", "dump_model",
     "load_model", "save_model", "SignalInput", "UndeclaredInputWarning", "loads",
+    "DAEIndexError", "InconsistentInitialError",
 ]

@@ -30,6 +30,12 @@ class CompiledModel:
         ``f(x, u, t, p) -> x'`` and ``g(x, u, t, p) -> y``.
     jac_x, jac_u : casadi.Function
         Exact sparse Jacobians of ``f`` with respect to ``x`` and ``u``.
+    zsolve : casadi.Function or None
+        A DAE only (``system.kind == "dae"``): ``(x, u, t, p) -> z``, Newton's solution of
+        ``0 = g(x, z, u, t)`` from the system's ``z_guess``. ``f`` and its Jacobians are
+        then the *reduced* dynamics ``x' = f(x, z(x, u, t), u, t)`` (exact derivatives by
+        the implicit function theorem), and ``g`` and :meth:`bond_function` take
+        ``x`` followed by ``z`` (as a DAE run's result holds them).
     """
 
     system: EquationSystem
@@ -39,6 +45,7 @@ class CompiledModel:
     jac_x: ca.Function
     jac_u: ca.Function
     _bonds: ca.Function | None = field(default=None, repr=False)
+    zsolve: ca.Function | None = field(default=None, repr=False)
 
     # -- names ----------------------------------------------------------------------------
     @property
@@ -72,6 +79,8 @@ class CompiledModel:
         for i, s in enumerate(self.system.state_info):
             if s.element == name:
                 return i
+        if name in self.system.algebraic:  # a DAE's unknowns follow the states (results)
+            return self.system.n_states + self.system.algebraic.index(name)
         raise UnknownElementError(f"{self.system.name}: no state {name!r}", elements=[name])
 
     # -- parameters -----------------------------------------------------------------------
@@ -100,7 +109,8 @@ class CompiledModel:
                 raise ParameterError(f"parameter {name} = {fv:g} {rule}", parameter=name,
                                      elements=[name.rsplit(".", 1)[0]])
             new[self.system.params.index(name)] = fv
-        out = CompiledModel(self.system, new, self.f, self.g, self.jac_x, self.jac_u, self._bonds)
+        out = CompiledModel(self.system, new, self.f, self.g, self.jac_x, self.jac_u, self._bonds,
+                            self.zsolve)
         return out
 
     def param(self, name: str) -> float:
@@ -128,14 +138,29 @@ class CompiledModel:
         return np.asarray(self.f(x, self._u(u), t, self.param_values)).ravel()
 
     def output(self, x: Any, u: Any = None, t: float = 0.0) -> np.ndarray:
-        """``y`` at one point."""
-        return np.asarray(self.g(x, self._u(u), t, self.param_values)).ravel()
+        """``y`` at one point (of a DAE: ``x`` alone, ``z`` solved for, or ``x`` then
+        ``z``)."""
+        uv = self._u(u)
+        return np.asarray(self.g(self._xz(x, uv, t), uv, t, self.param_values)).ravel()
+
+    def algebraic(self, x: Any, u: Any = None, t: float = 0.0) -> np.ndarray:
+        """A DAE's algebraic unknowns ``z`` solving ``0 = g(x, z, u, t)`` (Newton from
+        ``system.z_guess``); empty for an ODE."""
+        if self.zsolve is None:
+            return np.zeros(0)
+        return np.asarray(self.zsolve(x, self._u(u), t, self.param_values)).ravel()
+
+    def _xz(self, x: Any, u: np.ndarray, t: float) -> np.ndarray:
+        xv = np.asarray(x, dtype=float).ravel()
+        if self.zsolve is None or xv.size != self.system.n_states:
+            return xv
+        return np.concatenate([xv, self.algebraic(xv, u, t)])
 
     def bond_function(self) -> ca.Function:
-        """``(x, u, t, p) -> (e, f)`` of every bond."""
+        """``(x, u, t, p) -> (e, f)`` of every bond (of a DAE: ``x`` followed by ``z``)."""
         if self._bonds is None:
             s = self.system
-            self._bonds = ca.Function("bonds", [s.x, s.u, s.t, s.p], [s.bond_e, s.bond_f],
+            self._bonds = ca.Function("bonds", [s.xz, s.u, s.t, s.p], [s.bond_e, s.bond_f],
                                       ["x", "u", "t", "p"], ["e", "f"])
         return self._bonds
 
@@ -158,6 +183,9 @@ def compile_model(system: EquationSystem,
         Parameter overrides (validated like :meth:`CompiledModel.with_params`).
     """
     s = system
+    if s.kind == "dae":
+        model = _compile_dae(s)
+        return model.with_params(params) if params else model
     args = [s.x, s.u, s.t, s.p]
     names = ["x", "u", "t", "p"]
     f = ca.Function("f", args, [s.f], names, ["xdot"])
@@ -168,3 +196,30 @@ def compile_model(system: EquationSystem,
     if params:
         model = model.with_params(params)
     return model
+
+
+def _compile_dae(s: EquationSystem) -> CompiledModel:
+    """A DAE's functions: the reduced dynamics through a Newton solve of ``g`` for ``z``
+    (the implicit function theorem gives their exact Jacobians) and ``g`` of ``(x, z)``."""
+    names = ["x", "u", "t", "p"]
+    g = ca.Function("g", [s.xz, s.u, s.t, s.p], [s.y], names, ["y"])
+    if not s.n_algebraic:
+        args = [s.x, s.u, s.t, s.p]
+        f = ca.Function("f", args, [s.f], names, ["xdot"])
+        jx = ca.Function("jac_x", args, [ca.jacobian(s.f, s.x)], names, ["A"])
+        ju = ca.Function("jac_u", args, [ca.jacobian(s.f, s.u)], names, ["B"])
+        return CompiledModel(s, s.param_values.copy(), f, g, jx, ju)
+    par = ca.vertcat(s.x, s.u, s.t, s.p)
+    rf = ca.rootfinder("zsolve_rf", "newton", {"x": s.z, "p": par, "g": s.alg},
+                       {"error_on_fail": False, "abstol": 1e-13, "max_iter": 100})
+    fz = ca.Function("fz", [s.x, s.z, s.u, s.t, s.p], [s.f])
+    xm, um = ca.MX.sym("x", s.n_states), ca.MX.sym("u", s.u.numel())
+    tm, pm = ca.MX.sym("t"), ca.MX.sym("p", s.p.numel())
+    zm = rf(ca.DM(s.z_guess), ca.vertcat(xm, um, tm, pm))
+    xdot = fz(xm, zm, um, tm, pm)
+    args = [xm, um, tm, pm]
+    f = ca.Function("f", args, [xdot], names, ["xdot"])
+    jx = ca.Function("jac_x", args, [ca.jacobian(xdot, xm)], names, ["A"])
+    ju = ca.Function("jac_u", args, [ca.jacobian(xdot, um)], names, ["B"])
+    zs = ca.Function("zsolve", args, [zm], names, ["z"])
+    return CompiledModel(s, s.param_values.copy(), f, g, jx, ju, None, zs)

@@ -68,6 +68,33 @@ class AlgebraicLoopError(BondGraphError):
     """An algebraic loop that is not linear in its loop variables, or is singular."""
 
 
+class DAEIndexError(AlgebraicLoopError):
+    """A semi-explicit DAE of index above 1: its algebraic Jacobian ``g_z`` is singular
+    (structurally at derivation, or numerically where it is evaluated), so the algebraic
+    unknowns are not determined by the states and inputs.
+
+    Parameters
+    ----------
+    message : str
+        What is singular and why.
+    elements, bonds : sequence of str, optional
+        The elements (and torn bonds) whose unknowns make the index exceed 1.
+    """
+
+
+class InconsistentInitialError(BondGraphError):
+    """Initial conditions of a DAE that cannot be made consistent: ``0 = g(x0, z, u0)``
+    has no solution for the algebraic unknowns ``z`` near their guess.
+
+    Parameters
+    ----------
+    message : str
+        Which equations stay unsatisfied, by how much.
+    elements, bonds : sequence of str, optional
+        The elements (and torn bonds) whose equations stay unsatisfied.
+    """
+
+
 class ModelEditError(BondGraphError):
     """An edit (``disconnect``, ``remove``, ``swap``, ``expose``) that would leave the graph
     broken: it is refused, the graph is left exactly as it was, and the message says why.

@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 
 from .compile import CompiledModel
-from .errors import ParameterError, SimulationError, UnknownElementError
+from .errors import DAEIndexError, ParameterError, SimulationError, UnknownElementError
 
 
 def control_name(name: str) -> str:
@@ -208,10 +208,18 @@ def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 
     Returns
     -------
     LinearModel
-        With ``x0``, ``u0`` and ``time`` recording the operating point.
+        With ``x0``, ``u0`` and ``time`` recording the operating point. Of a DAE
+        (``model.system.kind == "dae"``), exactly the linearization of its reduced
+        dynamics: the algebraic unknowns ``z`` are solved consistently at the point (or
+        taken from the run to ``at``) and eliminated, ``A = f_x - f_z g_z^-1 g_x`` (and
+        ``B``, ``C``, ``D`` likewise).
 
     Raises
     ------
+    DAEIndexError
+        A DAE whose ``g_z`` is singular at the point (index above 1), naming the elements.
+    InconsistentInitialError
+        A DAE point whose algebraic unknowns cannot be made consistent.
     SimulationError
         When the run to ``at`` does not finish.
     ParameterError
@@ -225,6 +233,7 @@ def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 
     elif x0 is not None:
         xv = np.asarray(x0, dtype=float).reshape(s.n_states)
     t_op = float(t0)
+    z_at: np.ndarray | None = None
     if at is None:
         if signals is not None or simulate_options is not None:
             raise ParameterError("signals and simulate_options are used only with at=T "
@@ -247,11 +256,18 @@ def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 
             if not res.success:
                 raise SimulationError(f"{s.name}: the run to at = {t_at:g} s did not finish: "
                                       f"{res.message}")
-            xv = res.y[:, -1].copy()
+            xv = res.y[:s.n_states, -1].copy()
+            z_at = res.y[s.n_states:, -1].copy() if s.kind == "dae" else None
             uv = res.u[:, -1].copy() if u0 is None else model._u(u0)
         else:
             uv = model._u(u0)
         t_op = t_at
+    if s.kind == "dae" and s.n_algebraic:
+        A, B, C, D = _dae_matrices(model, xv, uv, t_op, z_at)
+        lin = LinearModel(A, B, C, D, list(s.states), list(s.inputs), list(s.outputs), s.name,
+                          xv, uv, t_op)
+        return lin.select(inputs, outputs) if inputs is not None or outputs is not None \
+            else lin
     args = (xv, uv, t_op, model.param_values)
     A = np.asarray(ca.densify(model.jac_x(*args)), dtype=float).reshape(s.n_states, s.n_states)
     B = np.asarray(ca.densify(model.jac_u(*args)), dtype=float).reshape(s.n_states,
@@ -265,6 +281,43 @@ def linearize(model: CompiledModel, x0: Any = None, u0: Any = None, t0: float = 
     if inputs is not None or outputs is not None:
         lin = lin.select(inputs, outputs)
     return lin
+
+
+def _dae_matrices(model: CompiledModel, xv: np.ndarray, uv: np.ndarray, t: float,
+                  zv: np.ndarray | None) -> tuple[np.ndarray, ...]:
+    """A, B, C, D of a semi-explicit DAE at a consistent point, eliminating ``dz``:
+    ``A = f_x - f_z g_z^-1 g_x``, ``B = f_u - f_z g_z^-1 g_u``, ``C = y_x - y_z g_z^-1 g_x``,
+    ``D = y_u - y_z g_z^-1 g_u``."""
+    from .dae import _singular_unknowns, consistent_initial
+
+    s = model.system
+    if zv is None:
+        zv = consistent_initial(model, xv, uv, t)
+    fn = s.__dict__.get("_dae_jacobians")
+    if fn is None:
+        blocks = [ca.jacobian(e, v) for e in (s.f, s.alg, s.y) for v in (s.x, s.z, s.u)]
+        fn = s.__dict__["_dae_jacobians"] = ca.Function(
+            "dae_jac", [s.x, s.z, s.u, s.t, s.p], [ca.densify(b) for b in blocks])
+    fx, fz, fu, gx, gz, gu, yx, yz, yu = (np.asarray(m, dtype=float)
+                                          for m in fn(xv, zv, uv, t, model.param_values))
+    gz = gz.reshape(s.n_algebraic, s.n_algebraic)
+    if not np.all(np.isfinite(gz)) or np.linalg.matrix_rank(gz) < gz.shape[0]:
+        idx = _singular_unknowns(gz)
+        els = list(dict.fromkeys(s.algebraic_elements[j] for j in idx))
+        raise DAEIndexError(
+            f"{s.name}: cannot linearize: the algebraic Jacobian g_z is singular at the "
+            f"operating point (index above 1) in "
+            f"{', '.join(s.algebraic_meaning[j] for j in idx)} (elements {', '.join(els)})",
+            elements=els)
+    nx, nz, nu, ny = s.n_states, s.n_algebraic, len(s.inputs), len(s.outputs)
+    gz = gz.reshape(nz, nz)
+    sx = np.linalg.solve(gz, gx.reshape(nz, nx))
+    su = np.linalg.solve(gz, gu.reshape(nz, nu))
+    A = fx.reshape(nx, nx) - fz.reshape(nx, nz) @ sx
+    B = fu.reshape(nx, nu) - fz.reshape(nx, nz) @ su
+    C = yx.reshape(ny, nx) - yz.reshape(ny, nz) @ sx
+    D = yu.reshape(ny, nu) - yz.reshape(ny, nz) @ su
+    return A, B, C, D
 
 
 def finite_difference_jacobians(model: CompiledModel, x0: Any, u0: Any = None, t0: float = 0.0,

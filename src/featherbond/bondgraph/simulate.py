@@ -9,6 +9,9 @@ Solvers
 ``rk45``    SciPy's Dormand-Prince RK45 on the compiled right-hand side. Non-stiff.
 ``radau``   SciPy's Radau IIA with the exact Jacobian. Stiff.
 ``lsoda``   SciPy's LSODA (automatic stiffness switching).
+``idas``    IDAS (BDF for DAEs) through CasADi, sparse LU: the solver of the DAE
+            path (``derive`` keeps a DAE where the explicit reduction is
+            impossible), the only one a DAE takes; an ODE runs on it too.
 ========== ===================================================================
 
 A solver never raises on numerical failure: the result has ``status`` (0 finished,
@@ -48,6 +51,7 @@ from .solvers import (
     SOLVERS,
     CvodesAdams,
     CvodesBDF,
+    Idas,
     Problem,
     ScipyLSODA,
     ScipyRadau,
@@ -236,13 +240,23 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
     -------
     SimulationResult
         ``stats["segments"]`` is the number of pieces integrated, ``stats["max_step"]``
-        the step bound used (``inf``: none).
+        the step bound used (``inf``: none). A DAE (``model.system.kind == "dae"``) runs
+        on IDAS from consistent initial conditions
+        (:func:`featherbond.bondgraph.dae.simulate_dae`): its ``y`` holds the states
+        followed by the algebraic unknowns.
 
     Raises
     ------
     ParameterError, UnknownElementError, AlgebraicLoopError
         For bad arguments and inputs (nothing is integrated).
     """
+    if model.system.kind == "dae":  # the DAE path: IDAS from consistent initial conditions
+        from .dae import simulate_dae
+
+        return simulate_dae(model, t_span, t_eval=t_eval, x0=x0, inputs=inputs, method=method,
+                            rtol=rtol, atol=atol, max_steps=max_steps, max_abs=max_abs,
+                            input_dt=input_dt, params=params, n_out=n_out, max_step=max_step,
+                            _quad=_quad)
     start = time.perf_counter()
     if method not in SOLVERS:
         raise ParameterError(f"unknown method {method!r}; known: {', '.join(SOLVERS)}",
@@ -433,13 +447,13 @@ def energy_audit(model: CompiledModel, t_span: Sequence[float], **kw: Any) -> En
     quad = ca.vertcat(src, diss, store_q)
     res = simulate(model, t_span, _quad=quad, **kw)
     q = res.quadratures["quad"]
-    efun = ca.Function("E", [s.x, s.u, s.t, s.p], [sum(s.energy.values(), ca.SX(0))])
+    efun = ca.Function("E", [s.xz, s.u, s.t, s.p], [sum(s.energy.values(), ca.SX(0))])
     e = np.asarray(efun.map(res.t.size)(res.y, res.u, res.t[None, :], model.param_values))
     stored = e.ravel() + q[2]
     # cumulative from the first returned time (t_eval may start after t0)
     return EnergyAudit(res.t, q[0] - q[0, 0], q[1] - q[1, 0], stored, res.status, res.message)
 
 
-__all__ = ["SOLVERS", "CvodesAdams", "CvodesBDF", "EnergyAudit", "InputSpec", "Problem",
+__all__ = ["SOLVERS", "CvodesAdams", "CvodesBDF", "EnergyAudit", "Idas", "InputSpec", "Problem",
            "ScipyLSODA", "ScipyRK45", "ScipyRadau", "SimulationResult", "Solver",
            "energy_audit", "input_expressions", "register_solver", "simulate"]

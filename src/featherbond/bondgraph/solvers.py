@@ -1,4 +1,5 @@
-"""Solvers by name: CVODES (BDF, Adams) through CasADi and SciPy's RK45, Radau, LSODA.
+"""Solvers by name: CVODES (BDF, Adams) and IDAS through CasADi and SciPy's RK45, Radau,
+LSODA.
 
 See :mod:`featherbond.bondgraph.simulate` for the table; a new solver subclasses
 :class:`Solver` and registers with :func:`register_solver`.
@@ -63,6 +64,11 @@ class Problem:
     max_step: float = math.inf  # bound on the solver's step (the inputs' shortest feature)
     #: integrators already built for these equations, by (t0, grid): reused, not rebuilt
     cache: dict[Any, Any] | None = None
+    #: a DAE's algebraic unknowns, their equations ``0 = alg(x, z, t, p)`` and their
+    #: (consistent) start values; ``None`` for an ODE
+    z: Any = None
+    alg: Any = None
+    z0: np.ndarray | None = None
 
 
 _TFAIL = re.compile(r"[Aa]t t\s*=\s*([-+0-9.eE]+)")
@@ -124,9 +130,13 @@ class CvodesBDF(Solver):
                 F = pb.cache[key] = self._integrator(pb, grid)
         return _evaluate(F, pb, k)
 
+    def _start(self, pb: Problem) -> np.ndarray:
+        """The first output column (the initial state)."""
+        return pb.x0.reshape(-1, 1)
+
     def run(self, pb: Problem) -> tuple[np.ndarray, np.ndarray, int, str, dict[str, Any]]:
         n = len(pb.t_grid) - 1
-        x0 = pb.x0.reshape(-1, 1)
+        x0 = self._start(pb)
         stats: dict[str, Any] = {}
         if n == 0:
             return pb.t_grid, x0, 0, "nothing to integrate", stats
@@ -174,6 +184,61 @@ class CvodesAdams(CvodesBDF):
     name = "adams"
     stiff = False
     options = {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+
+
+@register_solver
+class Idas(CvodesBDF):
+    """IDAS (variable-order BDF for DAEs) through CasADi, with a sparse LU: the solver of
+    the DAE path (``x' = f(x, z)``, ``0 = g(x, z)``); an ODE integrates too.
+
+    Its output columns are ``x`` followed by ``z``; the problem's ``z0`` should be
+    consistent (``simulate`` solves ``g`` for it first), IDAS' own initial-condition
+    calculation (``calc_ic``) then only polishes it.
+    """
+
+    name = "idas"
+    stiff = True
+    options = {"linear_solver": "csparse"}
+
+    def _has_z(self, pb: Problem) -> bool:
+        return pb.z is not None and bool(pb.z.numel())
+
+    def _start(self, pb: Problem) -> np.ndarray:
+        if not self._has_z(pb):
+            return pb.x0.reshape(-1, 1)
+        z0 = np.zeros(pb.z.numel()) if pb.z0 is None else pb.z0
+        return np.concatenate([pb.x0, z0]).reshape(-1, 1)
+
+    def _integrator(self, pb: Problem, grid: np.ndarray) -> ca.Function:
+        dae = {"x": pb.x, "t": pb.t, "p": pb.p, "ode": pb.ode}
+        if self._has_z(pb):
+            dae["z"], dae["alg"] = pb.z, pb.alg
+        opts = dict(self.options, reltol=pb.rtol, abstol=pb.atol, max_num_steps=pb.max_steps,
+                    calc_ic=True)
+        if pb.quad is not None:
+            dae["quad"] = pb.quad
+            opts["quad_err_con"] = True
+        if math.isfinite(pb.max_step):
+            opts["max_step_size"] = float(pb.max_step)
+        return ca.integrator("sim", "idas", dae, float(pb.t_grid[0]), list(grid), opts)
+
+    def _call(self, pb: Problem, k: int) -> tuple[np.ndarray, np.ndarray | None]:
+        if not self._has_z(pb):
+            return super()._call(pb, k)
+        grid = pb.t_grid[1:k + 1]
+        F: Any
+        key = (float(pb.t_grid[0]), grid.tobytes())
+        F = None if pb.cache is None else pb.cache.get(key)
+        if F is None:
+            F = self._integrator(pb, grid)
+            if pb.cache is not None:
+                pb.cache[key] = F
+        z0 = np.zeros(pb.z.numel()) if pb.z0 is None else pb.z0
+        out = F(x0=pb.x0, z0=z0, p=pb.p_value)
+        x = np.asarray(out["xf"]).reshape(-1, k)
+        z = np.asarray(out["zf"]).reshape(-1, k)
+        q = np.asarray(out["qf"]).reshape(-1, k) if pb.quad is not None else None
+        return np.vstack([x, z]), q
 
 
 class _ScipySolver(Solver):
@@ -252,5 +317,5 @@ class ScipyLSODA(_ScipySolver):
     scipy_method = "LSODA"
 
 
-__all__ = ["SOLVERS", "Solver", "Problem", "register_solver", "CvodesBDF", "CvodesAdams",
+__all__ = ["SOLVERS", "Solver", "Problem", "register_solver", "CvodesBDF", "CvodesAdams", "Idas",
            "ScipyRK45", "ScipyRadau", "ScipyLSODA"]

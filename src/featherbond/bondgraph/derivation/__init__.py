@@ -34,7 +34,7 @@ import numpy as np
 
 from ..causality import assign_causality
 from ..elements import ENERGY_STORAGE, FIELDS
-from ..errors import ExpressionError, ParameterError
+from ..errors import AlgebraicLoopError, DerivativeCausalityError, ExpressionError, ParameterError
 from ..graph import BondGraph, FlatModel, flatten
 from .checks import _check_positive, rule_violated
 from .core import _Derivation
@@ -42,14 +42,25 @@ from .symbolic import _CasadiSym
 from .system import EquationSystem, StateInfo
 
 
-def derive(graph: BondGraph | FlatModel, *, input_derivatives: bool = False
-           ) -> EquationSystem:
-    """Assign causality and derive the explicit state equations of ``graph``.
+def derive(graph: BondGraph | FlatModel, *, input_derivatives: bool = False,
+           dae: str = "auto") -> EquationSystem:
+    """Assign causality and derive the state equations of ``graph``: the explicit ODE
+    wherever it exists, else (``dae="auto"``) the semi-explicit DAE.
 
     Parameters
     ----------
     graph : BondGraph
         The model (flattened internally).
+    dae : {"auto", "never", "always"}
+        ``"auto"`` (default): the explicit ODE ``x' = f(x, u, t)``; only where its
+        reduction is impossible (an algebraic loop not linear in its unknowns, a nonlinear
+        storage law in derivative causality with no unique inverse) the semi-explicit DAE
+        ``x' = f(x, z, u, t)``, ``0 = g(x, z, u, t)`` that :func:`simulate` integrates with
+        IDAS. ``"never"``: those models are refused (the errors below). ``"always"``: the
+        DAE for every model (the loop and dependent-storage unknowns are not solved
+        symbolically). :attr:`EquationSystem.kind` says which (``"ode"`` or ``"dae"``) and
+        :attr:`EquationSystem.kind_reason` why. The DAE path takes the ``der(NAME)``
+        input of an input that drives dependent storage, as ``input_derivatives`` does.
     input_derivatives : bool
         Reduce dependent storage driven by an input (a C across an effort input, an I
         behind a flow input) by taking the input's time derivative as one more input,
@@ -67,12 +78,32 @@ def derive(graph: BondGraph | FlatModel, *, input_derivatives: bool = False
     CausalityConflictError, AlgebraicLoopError, DerivativeCausalityError, ParameterError,
     UnknownElementError, ExpressionError
         Each naming the elements, bonds or parameters involved.
+    DAEIndexError
+        On the DAE path, an algebraic Jacobian ``g_z`` that is structurally singular
+        (index above 1), naming the elements whose unknowns make it so.
     """
+    if dae not in ("auto", "never", "always"):
+        raise ParameterError(f"dae must be 'auto', 'never' or 'always', got {dae!r}",
+                             parameter="dae")
     flat = graph if isinstance(graph, FlatModel) else flatten(graph)
     caus = assign_causality(flat)
     d = _Derivation(flat, caus, _CasadiSym())
     d.input_derivatives = bool(input_derivatives)
-    d.run()
+    reason = ""
+    if dae == "always":
+        d.dae, d.input_derivatives = True, True
+        reason = "dae='always' asked for"
+        d.run()
+    else:
+        try:
+            d.run()
+        except (AlgebraicLoopError, DerivativeCausalityError) as exc:
+            if dae == "never" or not getattr(exc, "dae_fallback", False):
+                raise
+            d = _Derivation(flat, caus, _CasadiSym())
+            d.dae, d.input_derivatives = True, True
+            reason = f"the explicit reduction is impossible: {exc.message}"
+            d.run()
     ca = d.S.ca  # type: ignore[attr-defined]
     names = list(d.params)
     p = ca.vertcat(*[d.params[n] for n in names]) if names else ca.SX(0, 1)
@@ -130,8 +161,18 @@ def derive(graph: BondGraph | FlatModel, *, input_derivatives: bool = False
         graph=graph if isinstance(graph, BondGraph) else None,
         input_nominal=dict(d.input_nominal),
         derived_params=list(d._derived_params),
-        notes=list(d.notes), input_derivatives=bool(input_derivatives),
+        notes=list(d.notes), input_derivatives=bool(d.input_derivatives),
     )
+    if d.dae:
+        sysm.z, sysm.alg = d.z_vec, d.alg_vec
+        zs = [d.z_vec[i] for i in range(d.z_vec.numel())]
+        sysm.algebraic = [z.name() for z in zs]
+        sysm.algebraic_elements = [e for e, _ in d.unknown_sites]
+        sysm.algebraic_meaning = list(d.loops[0]) if d.loops else []
+        held = {v.name(): k for k, v in d.held.items()}
+        sysm.z_guess = np.array([float(flat.elements[held[n]].element.initial)
+                                 if n in held else 0.0 for n in sysm.algebraic], dtype=float)
+        sysm.dae_reason = reason
     _check_positive(sysm)
     return sysm
 

@@ -10,9 +10,10 @@ import numpy as np
 
 from ..errors import (
     AlgebraicLoopError,
+    DAEIndexError,
     DerivativeCausalityError,
 )
-from .state import _State
+from .state import _State, dae_fallback
 from .symbolic import _CasadiSym
 
 
@@ -51,7 +52,13 @@ class _Assembly(_State):
         outs = S.vec([v for _, v in outputs])
         be, bf = S.vec(bond_e), S.vec(bond_f)
         self.solution: tuple[Any, Any] | None = None
-        if unknowns:
+        self.z_vec: Any = None
+        self.alg_vec: Any = None
+        if self.dae:  # the semi-explicit DAE: the unknowns stay, their equations are g
+            self.z_vec, self.alg_vec = S.vec(unknowns), S.vec(res)
+            self.loops = [who] if who else []
+            self._check_index(unknowns, res, who)
+        elif unknowns:
             zv, sol = self._solve_loops(unknowns, res, who, f_vec)
             f_vec, outs = S.substitute(f_vec, zv, sol), S.substitute(outs, zv, sol)
             be, bf = S.substitute(be, zv, sol), S.substitute(bf, zv, sol)
@@ -92,10 +99,12 @@ class _Assembly(_State):
         res: list[Any] = []
         who: list[str] = []
         self._dep_terms: list[tuple[Any, Any, Any]] = []
-        for z, val, w in self.residuals:
+        self.unknown_sites: list[tuple[str, str | None]] = []  # (element, torn bond)
+        for (z, val, w), (site, bname) in zip(self.residuals, self.tear_sites, strict=True):
             unknowns.append(z)
             res.append(z - val)
             who.append(w)
+            self.unknown_sites.append((site, bname))
         for path, z in self.dependent.items():
             fe = self.flat.elements[path]
             b = fe.ports[0]
@@ -108,6 +117,25 @@ class _Assembly(_State):
                 main = self.element_param(fe, "capacitance") if fe.element.law is None \
                     else 1.0
             co_v = S.vec([co])
+            if path in self.held:  # DAE: law(s) = co kept, and law'(s) z = d co/dt
+                s_held = self.held[path]
+                law_val = self.evaluate(fe.element.law, fe.scope, f"{path}.law",
+                                        {("p" if fe.kind == "I" else "q"): s_held,
+                                         **self._own(fe)})
+                slope = S.entries(S.jacobian(S.vec([law_val]), S.vec([s_held])))[0]
+                j_co, dco_t = S.jacobian(co_v, x), S.jacobian(co_v, S.vec([self.t]))
+                if S.depends_on(co_v, u_vec):
+                    dco_t = dco_t + self._input_rate(fe, co_v)
+                dco = S.mtimes(j_co, f_vec) + dco_t
+                unknowns += [s_held, z]
+                res += [law_val - co, slope * z - S.entries(dco)[0]]
+                who += [f"state of {path} (its law held implicitly)",
+                        f"dependent storage {path}"]
+                self.unknown_sites += [(path, None), (path, None)]
+                self.notes.append(f"{path} (nonlinear, derivative causality, no unique "
+                                  f"inverse) kept as a DAE: law(state) = imposed "
+                                  f"{'flow' if fe.kind == 'I' else 'effort'}")
+                continue
             if fe.element.law is not None:  # nonlinear: the state from the inverse law
                 co_v, main = S.vec([self.dependent_state(fe)]), 1.0
                 self.notes.append(f"{path} (nonlinear, derivative causality) reduced "
@@ -119,6 +147,7 @@ class _Assembly(_State):
             unknowns.append(z)
             res.append(z - main * S.entries(dco)[0])
             who.append(f"dependent storage {path}")
+            self.unknown_sites.append((path, None))
             self._dep_terms.append((main, j_co, dco_t))
         return unknowns, res, who
 
@@ -161,14 +190,39 @@ class _Assembly(_State):
         rv = S.vec(res)
         a = S.jacobian(rv, zv)
         if S.depends_on(a, zv):
-            raise AlgebraicLoopError(
+            raise dae_fallback(AlgebraicLoopError(
                 "the loop / dependent-storage equations are not linear in their unknowns "
                 f"({', '.join(who)}; elements {', '.join(culprits['elements'])}): the "
-                "engine cannot reduce them", **culprits)
+                "engine cannot reduce them explicitly (derive(..., dae='auto') keeps them "
+                "as a DAE)", **culprits))
         b0 = S.substitute(rv, zv, S.vec([0.0] * len(unknowns)))
         self._check_regular(a, who, culprits)
         small = self._solve_through_states(zv, f_vec) if f_vec is not None else None
         return zv, small if small is not None else S.solve(a, -b0)
+
+    def _check_index(self, unknowns: list[Any], res: list[Any], who: list[str]) -> None:
+        """Refuse a DAE whose algebraic Jacobian ``g_z`` is structurally singular (index
+        above 1), naming the elements whose unknowns no equation determines."""
+        if not unknowns or not isinstance(self.S, _CasadiSym):
+            return
+        ca = self.S.ca
+        gz = ca.jacobian(ca.vertcat(*res), ca.vertcat(*unknowns))
+        n = len(unknowns)
+        if ca.sprank(gz.sparsity()) >= n:
+            return
+        rows, cols = gz.sparsity().get_triplet()
+        free = [j for j in range(n) if j not in set(cols)]
+        empty = [i for i in range(n) if i not in set(rows)]
+        idx = free or empty or list(range(n))
+        sites = [self.unknown_sites[j] for j in idx]
+        elements = list(dict.fromkeys(e for e, _ in sites))
+        bonds = [b for _, b in sites if b is not None]
+        raise DAEIndexError(
+            f"the DAE has index above 1: its algebraic Jacobian is structurally singular "
+            f"({n - ca.sprank(gz.sparsity())} of {n} unknowns undetermined: "
+            f"{', '.join(who[j] for j in idx)}; elements {', '.join(elements)}): those "
+            f"unknowns are not fixed by the states and inputs", elements=elements,
+            bonds=bonds)
 
     def _solve_through_states(self, zv: Any, f_vec: Any) -> Any:
         """The dependent-storage unknowns through the few state derivatives they feed.

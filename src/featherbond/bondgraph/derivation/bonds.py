@@ -13,7 +13,7 @@ from ..errors import (
     DerivativeCausalityError,
 )
 from ..graph import FlatElement
-from .state import _State
+from .state import _State, dae_fallback
 
 
 class _BondVariables(_State):
@@ -225,8 +225,18 @@ class _BondVariables(_State):
         from .inverse import CO
 
         inv = self._inverse(fe)
+        if inv is None and self.dae:  # DAE path: the state is an algebraic unknown
+            return self.held_state(fe)
         return self.evaluate(inv, fe.scope, f"{fe.path}.law (inverted)",
                              {CO: co, **self._own(fe)})
+
+    def held_state(self, fe: FlatElement) -> Any:
+        """DAE path: the state (p of an I, q of a C) of a dependent storage element whose
+        law has no unique inverse, as an algebraic unknown named like a state would be."""
+        if fe.path not in self.held:
+            kind = "p" if fe.kind == "I" else "q"
+            self.held[fe.path] = self.S.sym(f"{kind}_{fe.path}")
+        return self.held[fe.path]
 
     def _own(self, fe: FlatElement) -> dict[str, Any]:
         return {k: self.element_param(fe, k) for k in fe.element.params}
@@ -245,12 +255,15 @@ class _BondVariables(_State):
             if el.law is not None:
                 return self.evaluate(el.law, fe.scope, f"{path}.law", {"q": s, **self._own(fe)})
             return s / self.element_param(fe, "capacitance")
-        if el.law is not None and self._inverse(fe) is None:
-            raise DerivativeCausalityError(
+        if el.law is not None and self._inverse(fe) is None and self.dae:
+            self.held_state(fe)  # DAE path: law(state) = imposed co-energy, kept implicit
+        elif el.law is not None and self._inverse(fe) is None:
+            raise dae_fallback(DerivativeCausalityError(
                 f"{el.kind} {path} is in derivative causality and has a nonlinear law "
                 f"{el.law!r} that SymPy cannot invert uniquely for "
                 f"{'p' if el.kind == 'I' else 'q'}: the engine reduces linear dependent "
-                f"storage and nonlinear storage with a unique inverse law", elements=[path])
+                f"storage and nonlinear storage with a unique inverse law explicitly "
+                f"(derive(..., dae='auto') keeps it as a DAE)", elements=[path]))
         if path not in self.dependent:
             self.dependent[path] = self.S.sym(f"z_{path}")
         z = self.dependent[path]

@@ -36,7 +36,7 @@ def _check_positive(sysm: EquationSystem) -> None:
 
     vals = dict(zip(sysm.params, sysm.param_values, strict=True))
     derived = dict(sysm.derived_params)
-    signals = ca.vertcat(sysm.x, sysm.u, sysm.t)
+    signals = ca.vertcat(sysm.xz, sysm.u, sysm.t)
     checked: list[tuple[str, str, float]] = []
     pending: list[tuple[str, str, Any]] = []
     for name, rule in sysm.positive_params.items():

@@ -38,6 +38,8 @@ class _Derivation(_Assembly, _BondVariables, _Naming):
         self.inputs: dict[str, Any] = {}
         self.notes: list[str] = []  # how the model was reduced (EquationSystem.notes)
         self.input_derivatives = False
+        self.dae = False  # keep loops and dependent storage as a DAE (not reduced)
+        self.held: dict[str, Any] = {}  # DAE: element path -> its state as an unknown
         self.states: dict[str, Any] = {}  # element path -> symbol
         self.state_info: list[StateInfo] = []
         derivative = set(causality.derivative)

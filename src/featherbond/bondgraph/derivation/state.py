@@ -6,9 +6,17 @@ from typing import Any
 
 from ..causality import Causality
 from ..elements import standard_into
+from ..errors import BondGraphError
 from ..graph import FlatElement, FlatModel, Scope
 from .symbolic import _Sym
 from .system import StateInfo
+
+
+def dae_fallback(exc: BondGraphError) -> BondGraphError:
+    """Mark ``exc`` as a refusal of the explicit reduction that the DAE path can take
+    instead (``derive(..., dae="auto")`` then retries as a DAE)."""
+    exc.dae_fallback = True  # type: ignore[attr-defined]
+    return exc
 
 
 class _State:
@@ -42,6 +50,8 @@ class _State:
     integrators: list[tuple[Scope, str]]
     input_nominal: dict[str, float]
     _derived_params: list[tuple[str, Any]]
+    dae: bool
+    held: dict[str, Any]
 
     def sigma(self, path: str, bond: int) -> int:
         b = self.flat.bonds[bond]
@@ -81,6 +91,9 @@ class _State:
         raise NotImplementedError
 
     def dependent_state(self, fe: FlatElement) -> Any:  # pragma: no cover - see bonds.py
+        raise NotImplementedError
+
+    def held_state(self, fe: FlatElement) -> Any:  # pragma: no cover - see bonds.py
         raise NotImplementedError
 
     def _own(self, fe: FlatElement) -> dict[str, Any]:  # pragma: no cover - see bonds.py

@@ -42,6 +42,22 @@ class EquationSystem:
         Effort and flow of every bond (``bond_names`` order).
     param_values : numpy.ndarray
         Nominal parameter values.
+    z, alg : casadi.SX or None
+        The DAE path only (``kind == "dae"``): the algebraic unknowns and their equations
+        ``0 = alg(x, z, u, t, p)``; ``f``, ``y`` and the bond variables then depend on
+        ``z`` too. ``None`` for an explicit ODE.
+    algebraic : list of str
+        Names of the algebraic unknowns (``z`` order): ``z_<element>`` for the output of
+        dependent storage, ``q_<element>`` / ``p_<element>`` for the state of a dependent
+        storage element whose law has no unique inverse, ``z_<e|f>_<bond>`` for a torn
+        loop variable.
+    algebraic_elements, algebraic_meaning : list of str
+        For each unknown, the element it belongs to and what it stands for.
+    z_guess : numpy.ndarray
+        Starting guesses of the unknowns for the consistent initialisation (the element's
+        ``initial`` for a held state, else 0).
+    dae_reason : str
+        Why the DAE path was taken.
     """
 
     name: str
@@ -75,16 +91,43 @@ class EquationSystem:
     #: how the model was reduced, beyond the plain causal walk (input derivatives taken)
     notes: list[str] = field(default_factory=list)
     input_derivatives: bool = False
+    z: Any = None
+    alg: Any = None
+    algebraic: list[str] = field(default_factory=list)
+    algebraic_elements: list[str] = field(default_factory=list)
+    algebraic_meaning: list[str] = field(default_factory=list)
+    z_guess: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    dae_reason: str = ""
 
     @property
     def kind(self) -> str:
-        """The form of the equations: ``"ode"`` (explicit ``x' = f(x, u, t)``), the only
-        form the engine derives today; :attr:`kind_reason` says how it was reached."""
-        return "ode"
+        """The form of the equations: ``"ode"`` (explicit ``x' = f(x, u, t)``, the default
+        wherever it exists) or ``"dae"`` (semi-explicit ``x' = f(x, z, u, t)``,
+        ``0 = g(x, z, u, t)``); :attr:`kind_reason` says how it was reached."""
+        return "ode" if self.z is None else "dae"
+
+    @property
+    def n_algebraic(self) -> int:
+        """Number of algebraic unknowns (0 for an explicit ODE)."""
+        return len(self.algebraic)
+
+    @property
+    def xz(self) -> Any:
+        """``x`` followed by the algebraic unknowns ``z`` (just ``x`` for an ODE): the
+        vector that outputs, bond variables and energies are functions of."""
+        if self.z is None or not self.z.numel():
+            return self.x
+        import casadi as ca
+
+        return ca.vertcat(self.x, self.z)
 
     @property
     def kind_reason(self) -> str:
         """Why the equations have the form :attr:`kind`."""
+        if self.kind == "dae":
+            parts = [f"semi-explicit DAE with {self.n_algebraic} algebraic unknown(s), "
+                     f"integrated by IDAS: {self.dae_reason}"]
+            return "; ".join(parts + self.notes)
         parts = ["explicit ODE: every storage element reduced"]
         if self.loops:
             parts.append(f"{sum(len(w) for w in self.loops)} loop / dependent-storage "
@@ -140,6 +183,7 @@ class EquationSystem:
 
         d = _Derivation(self.flat, self.causality, _SympySym())
         d.input_derivatives = self.input_derivatives
+        d.dae = self.kind == "dae"
         d.run()
         return d.f_vec, d.y_vec
 
