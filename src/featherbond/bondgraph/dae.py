@@ -51,6 +51,7 @@ class _PreparedDAE:
     x: Any  # the states integrated: x, then the quadratures
     integrators: dict[Any, Any] = field(default_factory=dict)
     ufun: Any = None
+    rf_map: Any = None  # (n, the rootfinder mapped over n output times)
 
 
 def _check_start(s: Any, z: np.ndarray, res: np.ndarray, gz: np.ndarray, given: np.ndarray,
@@ -188,6 +189,19 @@ def _prepare(s: Any, plan: Any, quad_in: Any) -> _PreparedDAE:
     return _PreparedDAE(ode, alg, quad, p, int(seg_syms.numel()), rf, gfun, x)
 
 
+def _polish(prep: _PreparedDAE, x: np.ndarray, z: np.ndarray, t: np.ndarray,
+            pv: np.ndarray) -> np.ndarray:
+    """The algebraic unknowns at the output times solved from the states there: IDAS
+    interpolates them between its steps, and keeps them out of its error test (they are
+    functions of the states through ``g``), so its interpolant is only a guess."""
+    n = t.size
+    par = np.vstack([x, t[None, :], np.repeat(pv[:, None], n, axis=1)])
+    if prep.rf_map is None or prep.rf_map[0] != n:
+        prep.rf_map = (n, prep.rf.map(n))
+    out = np.asarray(prep.rf_map[1](z, par)).reshape(z.shape)
+    return np.where(np.isfinite(out), out, z)
+
+
 def _split_x0(model: CompiledModel, x0: Any) -> tuple[np.ndarray, dict[str, float]]:
     """The initial states, and the guesses given for algebraic unknowns by name."""
     s = model.system
@@ -313,6 +327,8 @@ def simulate_dae(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any =
                       s.z if nz else None, prep.alg if nz else None, z_new)
         t, xqz, status, message, _st = Idas().run(sub)
         first = 0 if k == 0 else 1
+        if nz and t.size > 1:  # z at the output times: Newton from IDAS' interpolant
+            xqz[nx + nq:, 1:] = _polish(prep, xqz[:nx, 1:], xqz[nx + nq:, 1:], t[1:], pv)
         ts.append(t[first:])
         cols.append(np.vstack([xqz[:nx, first:], xqz[nx + nq:, first:]]))
         if nq:

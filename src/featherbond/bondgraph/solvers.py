@@ -193,12 +193,14 @@ class Idas(CvodesBDF):
 
     Its output columns are ``x`` followed by ``z``; the problem's ``z0`` should be
     consistent (``simulate`` solves ``g`` for it first), IDAS' own initial-condition
-    calculation (``calc_ic``) then only polishes it.
+    calculation (``calc_ic``) then only polishes it. The algebraic unknowns are kept out
+    of the error test (``suppress_algebraic``): they follow the states through ``g``
+    (with them in it, a held nonlinear storage failed its first step at rtol 1e-9).
     """
 
     name = "idas"
     stiff = True
-    options = {"linear_solver": "csparse"}
+    options: dict[str, Any] = {"linear_solver": "csparse", "suppress_algebraic": True}
 
     def _has_z(self, pb: Problem) -> bool:
         return pb.z is not None and bool(pb.z.numel())

@@ -227,8 +227,19 @@ class _BondVariables(_State):
         inv = self._inverse(fe)
         if inv is None and self.dae:  # DAE path: the state is an algebraic unknown
             return self.held_state(fe)
+        if inv is None:
+            raise self._no_inverse(fe)
         return self.evaluate(inv, fe.scope, f"{fe.path}.law (inverted)",
                              {CO: co, **self._own(fe)})
+
+    def _no_inverse(self, fe: FlatElement) -> BondGraphError:
+        el = fe.element
+        return dae_fallback(DerivativeCausalityError(
+            f"{el.kind} {fe.path} is in derivative causality and has a nonlinear law "
+            f"{el.law!r} that SymPy cannot invert uniquely for "
+            f"{'p' if el.kind == 'I' else 'q'}: the engine reduces linear dependent "
+            f"storage and nonlinear storage with a unique inverse law explicitly "
+            f"(derive(..., dae='auto') keeps it as a DAE)", elements=[fe.path]))
 
     def held_state(self, fe: FlatElement) -> Any:
         """DAE path: the state (p of an I, q of a C) of a dependent storage element whose
@@ -258,12 +269,7 @@ class _BondVariables(_State):
         if el.law is not None and self._inverse(fe) is None and self.dae:
             self.held_state(fe)  # DAE path: law(state) = imposed co-energy, kept implicit
         elif el.law is not None and self._inverse(fe) is None:
-            raise dae_fallback(DerivativeCausalityError(
-                f"{el.kind} {path} is in derivative causality and has a nonlinear law "
-                f"{el.law!r} that SymPy cannot invert uniquely for "
-                f"{'p' if el.kind == 'I' else 'q'}: the engine reduces linear dependent "
-                f"storage and nonlinear storage with a unique inverse law explicitly "
-                f"(derive(..., dae='auto') keeps it as a DAE)", elements=[path]))
+            raise self._no_inverse(fe)
         if path not in self.dependent:
             self.dependent[path] = self.S.sym(f"z_{path}")
         z = self.dependent[path]
