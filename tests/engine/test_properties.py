@@ -88,13 +88,15 @@ def bond_graphs(draw: st.DrawFn) -> fb.BondGraph:
     return g
 
 
-def junction_power_residuals(model: fb.CompiledModel, x: np.ndarray, t: float) -> list[float]:
-    """Net power into every junction, TF, GY and MTF, relative to the largest bond power."""
+def junction_power_residuals(model: fb.CompiledModel, x: np.ndarray, t: float,
+                             floor: float = 1e-12) -> list[float]:
+    """Net power into every junction, TF, GY and MTF, relative to the largest bond power
+    (at least ``floor``)."""
     s = model.system
     e, f = model.bond_function()(x, s.u0, t, model.param_values)
     e, f = np.asarray(e).ravel(), np.asarray(f).ravel()
     power = e * f  # along each bond's half-arrow
-    scale = max(float(np.max(np.abs(power))), 1e-12)
+    scale = max(float(np.max(np.abs(power))), floor)
     out = []
     for path, fe in s.flat.elements.items():
         if fe.kind not in ("0", "1", "TF", "GY", "MTF", "MGY"):
@@ -131,7 +133,9 @@ def test_random_bond_graphs_derive_conserve_power_and_linearize_exactly_or_raise
             return
         event("derived as a DAE")
     # power conservation of the junctions and two-ports, at a random point
-    res = junction_power_residuals(model, xz, t)
+    # (a DAE's unknowns come from Newton: 3e-18 where the exact flow is 0, so powers of
+    # 1e-19 W are noise, not a scale)
+    res = junction_power_residuals(model, xz, t, 1e-12 if system.kind == "ode" else 1e-9)
     assert max(res, default=0.0) < 1e-9
     # exact linearization equals central finite differences
     lin = fb.linearize(model, x0=x, t0=t)

@@ -34,7 +34,8 @@ from .solvers import Idas, Problem
 
 __all__ = ["consistent_initial", "simulate_dae"]
 
-_TOL = 1e-9  # a residual of g above this (relative to its scale) is not consistent
+_TOL = 1e-12  # a residual of g above this (relative to its scale) is not consistent
+_COND = 1e12  # g_z with a larger condition number is taken as singular (index above 1)
 
 
 @dataclass
@@ -68,8 +69,7 @@ def _check_start(s: Any, z: np.ndarray, res: np.ndarray, gz: np.ndarray, given: 
             f"0 = g(x0, z, u0) has no solution near the guess for {what}; elements "
             f"{', '.join(els)}: no value of their unknowns satisfies their equations",
             elements=els)
-    if gz.size and (not np.all(np.isfinite(gz))
-                    or np.linalg.matrix_rank(gz) < gz.shape[0]):
+    if gz.size and (not np.all(np.isfinite(gz)) or np.linalg.cond(gz) > _COND):
         culprits = _singular_unknowns(gz)
         els = list(dict.fromkeys(s.algebraic_elements[j] for j in culprits))
         raise DAEIndexError(
