@@ -35,6 +35,7 @@ from .solvers import Idas, Problem
 __all__ = ["consistent_initial", "simulate_dae"]
 
 _TOL = 1e-12  # a residual of g above this (relative to its scale) is not consistent
+_NEWTON_MAX = 8  # up to this many unknowns, z is polished by closed-form Newton steps
 _COND = 1e12  # g_z with a larger condition number is taken as singular (index above 1)
 
 
@@ -52,7 +53,9 @@ class _PreparedDAE:
     x: Any  # the states integrated: x, then the quadratures
     integrators: dict[Any, Any] = field(default_factory=dict)
     ufun: Any = None
-    rf_map: Any = None  # (n, the rootfinder mapped over n output times)
+    rf_map: Any = None  # (n, the polishing function mapped over n output times)
+    newton: Any = None  # two Newton steps on g in closed form (few unknowns only)
+    newton_rows: Any = None  # the states those steps read
 
 
 def _check_start(s: Any, z: np.ndarray, res: np.ndarray, gz: np.ndarray, given: np.ndarray,
@@ -186,7 +189,21 @@ def _prepare(s: Any, plan: Any, quad_in: Any) -> _PreparedDAE:
         # CVODES is exact: q' = x, x' = 1 gave q(0.05) = 0.0512501)
         qs = ca.SX.sym("quad", quad.numel())
         x, ode = ca.vertcat(s.x, qs), ca.vertcat(ode, quad)
-    return _PreparedDAE(ode, alg, quad, p, int(seg_syms.numel()), rf, gfun, x)
+    prep = _PreparedDAE(ode, alg, quad, p, int(seg_syms.numel()), rf, gfun, x)
+    if 0 < s.z.numel() <= _NEWTON_MAX:
+        # polishing IDAS' interpolant (error ~ tolerance): two Newton steps, quadratic,
+        # as one SX function (the rootfinder plugin costs far more per call)
+        # only the states g reads are passed (a large dense argument costs more to convert
+        # than the steps cost to evaluate)
+        rows = sorted(set(ca.jacobian(alg, s.x).sparsity().get_triplet()[1]))
+        xs = ca.vertcat(*[s.x[i] for i in rows]) if rows else ca.SX(0, 1)
+        par = ca.vertcat(xs, s.t, p)
+        gz = ca.jacobian(alg, s.z)
+        z1 = s.z - ca.solve(gz, alg)
+        z2 = z1 - ca.substitute(ca.solve(gz, alg), s.z, z1)
+        prep.newton = ca.Function("newton2", [s.z, par], [z2])
+        prep.newton_rows = np.asarray(rows, dtype=int)
+    return prep
 
 
 def _polish(prep: _PreparedDAE, x: np.ndarray, z: np.ndarray, t: np.ndarray,
@@ -195,9 +212,10 @@ def _polish(prep: _PreparedDAE, x: np.ndarray, z: np.ndarray, t: np.ndarray,
     interpolates them between its steps, and keeps them out of its error test (they are
     functions of the states through ``g``), so its interpolant is only a guess."""
     n = t.size
-    par = np.vstack([x, t[None, :], np.repeat(pv[:, None], n, axis=1)])
+    xs = x if prep.newton is None else x[prep.newton_rows]
+    par = np.vstack([xs, t[None, :], np.repeat(pv[:, None], n, axis=1)])
     if prep.rf_map is None or prep.rf_map[0] != n:
-        prep.rf_map = (n, prep.rf.map(n))
+        prep.rf_map = (n, (prep.newton or prep.rf).map(n))
     out = np.asarray(prep.rf_map[1](z, par)).reshape(z.shape)
     return np.where(np.isfinite(out), out, z)
 

@@ -235,12 +235,28 @@ class Idas(CvodesBDF):
             F = self._integrator(pb, grid)
             if pb.cache is not None:
                 pb.cache[key] = F
-        z0 = np.zeros(pb.z.numel()) if pb.z0 is None else pb.z0
-        out = F(x0=pb.x0, z0=z0, p=pb.p_value)
-        x = np.asarray(out["xf"]).reshape(-1, k)
-        z = np.asarray(out["zf"]).reshape(-1, k)
-        q = np.asarray(out["qf"]).reshape(-1, k) if pb.quad is not None else None
-        return np.vstack([x, z]), q
+        nz = int(pb.z.numel())
+        z0 = np.ascontiguousarray(np.zeros(nz) if pb.z0 is None else pb.z0, dtype=float)
+        x0 = np.ascontiguousarray(pb.x0, dtype=float)
+        p = np.ascontiguousarray(pb.p_value, dtype=float)
+        # x and z written straight into one array (see _evaluate)
+        out = np.zeros((x0.size + nz, k), order="F")
+        xf = np.zeros((x0.size, k), order="F")
+        zf = np.zeros((nz, k), order="F")
+        nq = int(pb.quad.numel()) if pb.quad is not None else 0
+        qf = np.zeros((nq, k), order="F")
+        buf, run = F.buffer()
+        buf.set_arg(F.index_in("x0"), x0.data)
+        buf.set_arg(F.index_in("z0"), z0.data)
+        if p.size:
+            buf.set_arg(F.index_in("p"), p.data)
+        buf.set_res(F.index_out("xf"), xf.reshape(-1, order="F").data)
+        buf.set_res(F.index_out("zf"), zf.reshape(-1, order="F").data)
+        if nq:
+            buf.set_res(F.index_out("qf"), qf.reshape(-1, order="F").data)
+        run()
+        out[:x0.size], out[x0.size:] = xf, zf
+        return out, (qf if pb.quad is not None else None)
 
 
 class _ScipySolver(Solver):
