@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from types import SimpleNamespace
 from typing import Any
 
@@ -39,23 +38,48 @@ _NEWTON_MAX = 8  # up to this many unknowns, z is polished by closed-form Newton
 _COND = 1e12  # g_z with a larger condition number is taken as singular (index above 1)
 
 
-@dataclass
 class _PreparedDAE:
-    """The DAE of one run structure with the inputs substituted, and its integrators."""
+    """The DAE of one run structure with the inputs substituted, and its integrators (a
+    plain class: a dataclass costs ~10 ms to create when the module is first imported)."""
 
-    ode: Any
-    alg: Any
-    quad: Any
-    p: Any
-    n_seg: int
-    rf: Any
-    gfun: Any
-    x: Any  # the states integrated: x, then the quadratures
-    integrators: dict[Any, Any] = field(default_factory=dict)
-    ufun: Any = None
-    rf_map: Any = None  # (n, the polishing function mapped over n output times)
-    newton: Any = None  # two Newton steps on g in closed form (few unknowns only)
-    newton_rows: Any = None  # the states those steps read
+    def __init__(self, ode: Any, alg: Any, quad: Any, p: Any, n_seg: int, x: Any,
+                 z: Any, par: Any) -> None:
+        self.ode, self.alg, self.quad, self.p, self.n_seg = ode, alg, quad, p, n_seg
+        self.x = x  # the states integrated: x, then the quadratures
+        self.gfun = ca.Function("g0", [z, par], [alg, ca.jacobian(alg, z)])
+        self._rf_args = (z, alg, par)
+        self._rf: Any = None
+        self.integrators: dict[Any, Any] = {}
+        self.ufun: Any = None
+        self.rf_map: Any = None  # (n, the polishing function mapped over n output times)
+        self.newton: Any = None  # two Newton steps on g in closed form (few unknowns)
+        self.newton_rows: Any = None  # the states those steps read
+        self.n_x = 0  # how many of par's entries are states
+
+    @property
+    def rf(self) -> Any:
+        """CasADi's Newton rootfinder on ``g`` (built when first needed)."""
+        if self._rf is None:
+            self._rf = _solver_functions(*self._rf_args)[0]
+        return self._rf
+
+    def solve(self, s: Any, guess: np.ndarray, par: np.ndarray, where: str) -> np.ndarray:
+        """``z`` with ``g = 0`` at ``par`` (states, time, parameters), checked."""
+        z = guess
+        if self.newton is not None:  # closed-form Newton steps, iterated
+            sub = np.concatenate([par[self.newton_rows], par[self.n_x:]])
+            for _ in range(30):
+                z_new = np.asarray(self.newton(z, sub)).ravel()
+                if not np.all(np.isfinite(z_new)):
+                    break
+                done = np.all(np.abs(z_new - z) <= 1e-15 * (1.0 + np.abs(z_new)))
+                z = z_new
+                if done:
+                    break
+            r = np.asarray(self.gfun(z, par)[0]).ravel()
+            if np.all(np.isfinite(z)) and np.all(np.abs(r) <= _TOL * (1.0 + np.abs(z).max())):
+                return _solve(s, None, self.gfun, guess, par, where, z)
+        return _solve(s, self.rf, self.gfun, guess, par, where)
 
 
 def _check_start(s: Any, z: np.ndarray, res: np.ndarray, gz: np.ndarray, given: np.ndarray,
@@ -114,9 +138,10 @@ def _solver_functions(z: Any, alg: Any, par: Any) -> tuple[Any, Any]:
     return rf, gfun
 
 
-def _solve(s: Any, rf: Any, gfun: Any, guess: np.ndarray, par: np.ndarray, where: str
-           ) -> np.ndarray:
-    z = np.asarray(rf(guess, par)).ravel()
+def _solve(s: Any, rf: Any, gfun: Any, guess: np.ndarray, par: np.ndarray, where: str,
+           z: np.ndarray | None = None) -> np.ndarray:
+    if z is None:
+        z = np.asarray(rf(guess, par)).ravel()
     if not np.all(np.isfinite(z)):
         z = guess.copy()
     r, gz = gfun(z, par)
@@ -183,13 +208,14 @@ def _prepare(s: Any, plan: Any, quad_in: Any) -> _PreparedDAE:
     else:
         ode, alg, quad = s.f, s.alg, quad_in
     p = ca.vertcat(s.p, plan.num_syms, seg_syms)
-    rf, gfun = _solver_functions(s.z, alg, ca.vertcat(s.x, s.t, p))
     x = s.x
     if quad is not None:  # quadratures as states: IDAS' own quadratures drift (1e-7 where
         # CVODES is exact: q' = x, x' = 1 gave q(0.05) = 0.0512501)
         qs = ca.SX.sym("quad", quad.numel())
         x, ode = ca.vertcat(s.x, qs), ca.vertcat(ode, quad)
-    prep = _PreparedDAE(ode, alg, quad, p, int(seg_syms.numel()), rf, gfun, x)
+    prep = _PreparedDAE(ode, alg, quad, p, int(seg_syms.numel()), x, s.z,
+                        ca.vertcat(s.x, s.t, p))
+    prep.n_x = s.n_states
     if 0 < s.z.numel() <= _NEWTON_MAX:
         # polishing IDAS' interpolant (error ~ tolerance): two Newton steps, quadratic,
         # as one SX function (the rootfinder plugin costs far more per call)
@@ -301,9 +327,11 @@ def simulate_dae(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any =
     atol_v = float(np.min(np.asarray(atol, dtype=float)))
     key = None if plan.key is None or _quad is not None else (
         "dae", float(rtol), atol_v, int(max_steps), step, plan.key, plan.breakpoints.tobytes())
-    cache = _run_cache(s)
-    prep = cache.get(key) if key is not None else None
-    if prep is None:
+    cache: Any = _run_cache(s)  # shared with the ODE path's prepared runs (other keys)
+    got = cache.get(key) if key is not None else None
+    if isinstance(got, _PreparedDAE):
+        prep = got
+    else:
         prep = _prepare(s, plan, _quad)
         if key is not None:
             cache[key] = prep
@@ -323,9 +351,8 @@ def simulate_dae(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any =
     for k, seg in enumerate(segs):
         pv = np.concatenate([p_run, np.array([seg[0], seg[-1]])[:prep.n_seg]])
         try:
-            z_new = _solve(s, prep.rf, prep.gfun, z_cur,
-                           np.concatenate([x_cur, [float(seg[0])], pv]),
-                           f"at t = {float(seg[0]):g}") if nz else np.zeros(0)
+            z_new = prep.solve(s, z_cur, np.concatenate([x_cur, [float(seg[0])], pv]),
+                               f"at t = {float(seg[0]):g}") if nz else np.zeros(0)
         except (InconsistentInitialError, DAEIndexError) as exc:
             status, message = -1, str(exc)
             if k == 0:
