@@ -124,6 +124,7 @@ def test_a_nonlinear_loop_falls_back_to_the_dae_and_says_why():
     s = fb.derive(cubic_loop())
     assert s.kind == "dae" and s.algebraic == ["z_f_link"] and s.n_states == 1
     assert "not linear in their unknowns" in s.kind_reason and "link" in s.kind_reason
+    assert "0 = " in str(s) and "(z_f_link: f of bond link)" in str(s)
     with pytest.raises(fb.AlgebraicLoopError, match=r"not linear.*link"):
         fb.derive(cubic_loop(), dae="never")
 

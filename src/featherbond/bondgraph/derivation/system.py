@@ -171,6 +171,8 @@ class EquationSystem:
             lines.append(f"  d{s}/dt = {self.f[i]}")
         for i, s in enumerate(self.outputs):
             lines.append(f"  {s} = {self.y[i]}")
+        for i, s in enumerate(self.algebraic):  # a DAE's algebraic equations
+            lines.append(f"  0 = {self.alg[i]}  ({s}: {self.algebraic_meaning[i]})")
         return "\n".join(lines)
 
     def to_sympy(self) -> tuple[Any, Any]:
