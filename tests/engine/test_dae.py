@@ -329,3 +329,14 @@ def test_energy_audit_balances_on_a_dae():
     held = fb.compile_model(fb.derive(held_by_a_source("q + q**3", "sin(t)")))
     audit = fb.energy_audit(held, (0, 3), rtol=1e-10, atol=1e-12)
     assert audit.status == 0 and audit.max_relative_residual < 1e-7
+
+
+def test_a_solver_failure_on_the_dae_path_keeps_the_data_computed():
+    # e = q^3 held at e = 1 - t: q = cbrt(1 - t) has an infinite slope at t = 1 (index
+    # above 1 there): IDAS stops, the result keeps every output time before
+    m = fb.compile_model(fb.derive(held_by_a_source("q**3", "1 - t")))
+    res = fb.simulate(m, (0, 2), x0={"q_Cn": 1.0}, n_out=21)
+    assert res.status == -1 and res.message.startswith("idas: solver failed")
+    assert 0.8 <= res.t_stop <= 1.0 + 1e-12
+    before = res.t < 0.95
+    assert np.allclose(res["qn"][before], np.cbrt(1 - res.t[before]), atol=1e-6)
