@@ -609,7 +609,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(
         description="featherbond benchmarks (see benchmarks/README.md)",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    ap.add_argument("--sections", default="chain,vehicle,reproduce,sweep,fmi,flight,control",
+    ap.add_argument("--sections",
+                    default="chain,vehicle,reproduce,sweep,fmi,flight,dae,control",
                     help=f"comma-separated sections to run; known: {', '.join(SECTIONS)}")
     ap.add_argument("--sizes", default=None,
                     help="comma-separated chain sizes N (default "

@@ -38,9 +38,11 @@ from .errors import (
     BondGraphError,
     CausalityConflictError,
     ConnectionError_,
+    DAEIndexError,
     DerivativeCausalityError,
     DuplicateNameError,
     ExpressionError,
+    InconsistentInitialError,
     ModelEditError,
     ModelFileError,
     ModelValidationError,
@@ -80,4 +82,5 @@ __all__ = [
     "simulate", "SampledFeedback", "simulate_sampled", "DrawingError", "dot_available",
     "draw_svg", "to_graphviz", "dump_model",
     "load_model", "save_model", "SignalInput", "UndeclaredInputWarning", "loads",
+    "DAEIndexError", "InconsistentInitialError",
 ]
