@@ -159,3 +159,19 @@ def test_initial_held_values_are_what_the_first_sample_reads(plant):
     assert res.u[plant.system.inputs.index("F"), 0] == 3.0
     with pytest.raises(fb.ParameterError, match="initial"):
         fb.SampledFeedback(0.1, ("F",), law, initial=(1.0, 2.0))
+
+
+def test_a_dae_model_is_refused_by_name():
+    g = fb.BondGraph("loop")
+    g.add(fb.MSe("F"))
+    g.add(fb.One("j"))
+    g.add(fb.I("m", 1.0))
+    g.add(fb.R("r", law="f + f**3"))
+    g.connect("F", "j")
+    g.connect("j", "m")
+    g.connect("j", "r")
+    m = fb.compile_model(fb.derive(g, dae="always"))
+    assert m.system.kind == "dae"
+    law = fb.SampledFeedback(0.1, ("F",), lambda t, x, y: [0.0])
+    with pytest.raises(fb.ParameterError, match="dae"):
+        fb.simulate_sampled(m, (0.0, 1.0), law)

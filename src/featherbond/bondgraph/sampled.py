@@ -134,12 +134,16 @@ def simulate_sampled(model: CompiledModel, t_span: Sequence[float], feedback: Sa
     ------
     ParameterError, UnknownElementError
         For bad arguments (nothing is integrated): an unknown held input, one also given
-        in ``inputs``, a bad time span.
+        in ``inputs``, a bad time span, a model on the DAE path.
     """
     start = time.perf_counter()
     if params:
         model = model.with_params(params)
     s = model.system
+    if getattr(s, "kind", "ode") != "ode":
+        raise ParameterError(f"{s.name}: simulate_sampled integrates explicit ODEs; this model "
+                             f"is a {s.kind} ({getattr(s, 'kind_reason', '')})",
+                             parameter="model")
     t0, t1 = (float(v) for v in t_span)
     if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
         raise ParameterError(f"t_span = {tuple(t_span)!r} must be finite with t1 > t0",
