@@ -80,3 +80,35 @@ def test_measures_of_a_finished_run_are_complete(small_plant, small_designs, sta
         assert np.isfinite(m[k]) and m[k] >= 0, k
     # a symmetric gust rolls nothing
     assert m["roll_rad"] < 1e-6
+
+
+def test_a_closed_loop_that_fails_keeps_its_status_and_says_where(small_plant, small_designs,
+                                                                  starts):
+    import dataclasses
+
+    K = small_designs["lqr"].K.copy()
+    K[0, 0] = np.nan
+    broken = dataclasses.replace(small_designs["lqr"], name="broken", K=K)
+    res, ctrl = cl.run(small_plant, starts["lqr"], broken, 1.0, duration=0.5)
+    assert res.status == -1
+    assert "broken controller" in res.message and "finite" in res.message
+    m = cl.measures(small_plant, starts["lqr"], res, ctrl)
+    assert m["status"].startswith("failed")
+
+
+def test_an_unstable_design_saturates_and_is_shown_so(small_plant, small_designs, starts):
+    """The LQR gain with its sign flipped: linearly unstable; on the vehicle the clipped
+    commands bound it, and the measures show the saturation for most of the time after
+    the gust's onset (0.2 s), where the nominal design in the same gust saturates none."""
+    import dataclasses
+
+    from featherbond.control.design import closed_loop_max_real
+
+    flipped = dataclasses.replace(small_designs["lqr"], name="flipped",
+                                  K=-3.0 * small_designs["lqr"].K)
+    assert closed_loop_max_real(small_plant, flipped) > 1.0
+    res, ctrl = cl.run(small_plant, starts["lqr"], flipped, 1.0, duration=1.0)
+    m = cl.measures(small_plant, starts["lqr"], res, ctrl)
+    assert m["saturation_s"] > 0.5
+    res0, ctrl0 = cl.run(small_plant, starts["lqr"], small_designs["lqr"], 1.0, duration=1.0)
+    assert cl.measures(small_plant, starts["lqr"], res0, ctrl0)["saturation_s"] == 0.0
