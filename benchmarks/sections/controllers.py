@@ -1,5 +1,8 @@
 """Benchmark section for the gust-load alleviation controllers (featherbond.control).
 
+(The file is not named control.py: run as a script, its folder is first on sys.path and
+it would shadow python-control.)
+
 ``designs``: the design plant at 8 feathers per wing (vehicle, biased trim, linearization,
 reduction: the ``build`` column) and the three designs, LQR, H2 (with h2syn's check) and
 the hybrid (the ``simulate`` column). ``comparison``: the full comparison, 5
@@ -73,8 +76,9 @@ def control_section(ctx: Context) -> list[dict]:
         row = ctx.measure("control", kind, 8, cmd, repeats, env)
         rows.append(row)
         lim, s = GOALS[kind], row.get("simulate")
+        ok = str(row.get("status", "")).startswith("ok")
         ctx.goals.append({"section": "control", "goal": f"{kind} < {lim} s",
-                          "met": None if s is None else s < lim,
+                          "met": None if s is None or not ok else s < lim,
                           "value": "not measured" if s is None else f"{s:.2f} s",
                           "note": row.get("status", "")})
     return rows
