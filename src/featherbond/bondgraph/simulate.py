@@ -242,7 +242,7 @@ def simulate(model: CompiledModel, t_span: Sequence[float], *, t_eval: Any = Non
         ``stats["segments"]`` is the number of pieces integrated, ``stats["max_step"]``
         the step bound used (``inf``: none). A DAE (``model.system.kind == "dae"``) runs
         on IDAS from consistent initial conditions
-        (:func:`featherbond.bondgraph.dae.simulate_dae`): its ``y`` holds the states
+        (``featherbond.bondgraph.dae.simulate_dae``): its ``y`` holds the states
         followed by the algebraic unknowns.
 
     Raises

@@ -36,7 +36,7 @@ class ControllerSpec:
     design_point : dict
         ``speed`` (m/s), ``feathers_per_wing``, ``strips``, ``lag``, ``bias_deflection``.
     inputs, outputs : tuple of str
-        Actuator and sensor groups (:data:`INPUT_GROUPS`, :data:`OUTPUT_GROUPS`).
+        Actuator and sensor groups (``INPUT_GROUPS``, ``OUTPUT_GROUPS`` of this module).
     noise : dict
         RMS sensor noise per output group.
     weights : dict

@@ -49,7 +49,7 @@ class FlightGeometry:
     The tail is massless (its mass is not known; its inertia is left in the body's).
     Downwash at the tail is not modelled (it would lower the tail's effective slope).
     ``spanwise_loading`` names the wing's spanwise lift model
-    (:func:`~featherbond.flight.strips.spanwise_lift_slopes`): ``"weissinger"`` (default),
+    (``featherbond.flight.strips.spanwise_lift_slopes``): ``"weissinger"`` (default),
     ``"prandtl"`` or ``"strip"``. ``twist_ratio`` (0: off) turns the flapping wing's
     strips by a share of their plunge angle (SmartBird's active torsion).
     """

@@ -29,7 +29,7 @@ the velocities (no ``atan2``)::
 
 ``a`` is the strip's attached lift slope: on a tail the lifting-line slope
 ``a0 / (1 + a0 / (pi e AR))`` of its aspect ratio; on a wing, by default, the local slope
-of a spanwise lifting-line solution of the planform (:func:`spanwise_lift_slopes`), which
+of a spanwise lifting-line solution of the planform (``spanwise_lift_slopes``), which
 falls toward the tip. The flat plate's normal force is Hoerner's ``C_N = 2 sin(alpha)``.
 ``C_D >= 0`` everywhere, so every strip is passive.
 
@@ -136,7 +136,7 @@ def tail_downwash_gradient(span: float, chord: float, distance: float, tail_span
                            a0: float = 2 * math.pi) -> float:
     """``d(epsilon)/d(alpha)`` of the wing's symmetric loading at a tail in its plane.
 
-    The wing's lifting-line solution (:func:`spanwise_lift_slopes`, ``method``) per unit
+    The wing's lifting-line solution (``spanwise_lift_slopes``, ``method``) per unit
     incidence, its horseshoes' downwash ``w / V`` (bound and trailing vortices) averaged
     over the tail's span at ``distance`` behind the wing's quarter-chord line. ``"strip"``
     returns 0 (classic strip theory has no downwash at the tail).
@@ -370,7 +370,7 @@ def add_strip(g: BondGraph, name: str, *, r: Sequence[str], n: Sequence[str],
         Air density (kg/m^3).
     roll_slope : float, optional
         The strip's attached lift slope (per rad) for the part of its incidence that the
-        body's roll rate makes (an antisymmetric load, :func:`spanwise_lift_slopes`);
+        body's roll rate makes (an antisymmetric load, ``spanwise_lift_slopes``);
         ``None``: ``coeffs.slope`` for it too.
     downwash : str, optional
         The air's velocity along ``-n`` at the strip that another surface induces (m/s), an

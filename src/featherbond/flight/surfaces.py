@@ -8,7 +8,7 @@ Strip ``j`` sits at span ``s_j = (j - 1/2) l / M`` on the wing's quarter-chord l
 moves it along ``n`` at ``s theta'``. Its wind is the input ``gust{j}`` (the world
 vertical wind at its world position, outputs ``s{j}_xn``, ``s{j}_yn``). Each strip's lift
 slope comes from a spanwise lifting-line solution of the flat planform
-(:func:`~featherbond.flight.strips.spanwise_lift_slopes`, ``geom.spanwise_loading``,
+(``featherbond.flight.strips.spanwise_lift_slopes``, ``geom.spanwise_loading``,
 Weissinger's by default): one slope for the symmetric load and one for the part of its
 incidence that the body's roll rate makes, both falling toward the tip;
 ``spanwise_loading="strip"`` gives every strip the lifting-line slope of the whole wing's
