@@ -26,16 +26,19 @@ PERTURBATION = 0.3
 def sampled_max_abs(plant: DesignPlant, d: Design, s: float = 1.0) -> float:
     """Spectral radius of the sampled-data closed loop: the plant discretized exactly
     (zero-order hold at the controller's period) with the digital controller as it runs
-    (:class:`~featherbond.control.closedloop.DigitalController`); below 1 is stable."""
+    (:class:`~featherbond.control.closedloop.DigitalController`: the command from the
+    estimate before the sample, the outputs read with the command held before it, so the
+    states are ``[x, x^, u_prev]``); below 1 is stable."""
     T = plant.spec.period
     n, m = plant.Bu.shape
     big = sl.expm(np.block([[plant.A, plant.Bu], [np.zeros((m, n + m))]]) * T)
     phi_p, gam_p = big[:n, :n], big[:n, n:]
     c = DigitalController(plant, d)
     K = d.gain(s)
-    top = np.hstack([phi_p, -gam_p @ K])
-    bot = np.hstack([c.gy @ plant.Cy, c.phi - c.gu @ K - c.gy @ plant.Dyu @ K])
-    return float(np.max(np.abs(np.linalg.eigvals(np.vstack([top, bot])))))
+    rows = [np.hstack([phi_p, -gam_p @ K, np.zeros((n, m))]),
+            np.hstack([c.gy @ plant.Cy, c.phi - c.gu @ K, c.gy @ plant.Dyu]),
+            np.hstack([np.zeros((m, n)), -K, np.zeros((m, m))])]
+    return float(np.max(np.abs(np.linalg.eigvals(np.vstack(rows)))))
 
 
 def linear_facts(plant: DesignPlant, designs: Mapping[str, Design]) -> dict[str, Any]:
