@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from engine_graphs import CAP, CB, IND, R_, RES, A, K, capacitor_across_a_voltage_input, chemostat
 from scipy.integrate import solve_ivp
 from scipy.special import lambertw
 
@@ -14,52 +15,6 @@ from featherbond.bondgraph import examples as ex
 from featherbond.bondgraph.dae import consistent_initial
 
 RL = 1.5  # the parallel pair of the cubic loop: R2 || R3 = 3 || 3
-CAP, IND, RES = 0.5, 0.2, 1.5
-K, A, R_, CB = 2.0, 0.5, 1.0, 1.0
-
-
-def capacitor_across_a_voltage_input() -> fb.BondGraph:
-    """V -> 0 -> (C, 1 -> (L, R)): the C is in derivative causality, e_C = V(t) (as in
-    test_input_derivatives.py)."""
-    g = fb.BondGraph("cv")
-    g.input("V", 0.0)
-    g.add(fb.MSe("src", input="V"))
-    g.add(fb.Zero("N"))
-    g.add(fb.C("C", CAP))
-    g.add(fb.One("S"))
-    g.add(fb.I("L", IND))
-    g.add(fb.R("R", RES))
-    g.connect("src", "N")
-    g.connect("N", "C")
-    g.connect("N", "S")
-    g.connect("S", "L")
-    g.connect("S", "R")
-    g.output("i_src", "src.f")
-    g.output("q_c", "C.q")
-    return g
-
-
-def chemostat() -> fb.BondGraph:
-    """An Se holds the potential mu = a t of species A (e = log(k q)); a reaction r
-    carries it into a linear store B (as in test_nonlinear_dependent_storage.py)."""
-    g = fb.BondGraph("chemo")
-    g.parameter("k", K)
-    g.parameter("a", A)
-    g.add(fb.Se("mu", "a*t"))
-    g.add(fb.Zero("J"))
-    g.add(fb.C("A", law="log(k*q)"))
-    g.add(fb.One("S"))
-    g.add(fb.R("r", R_))
-    g.add(fb.C("B", CB))
-    g.connect("mu", "J")
-    g.connect("J", "A")
-    g.connect("J", "S")
-    g.connect("S", "r")
-    g.connect("S", "B")
-    g.output("qA", "A.q")
-    g.output("fA", "A.f")
-    g.output("f_source", "mu.f")
-    return g
 
 
 def cubic_loop(v_nominal: float = 1.0) -> fb.BondGraph:

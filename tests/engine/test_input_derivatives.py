@@ -5,30 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from engine_graphs import CAP, IND, RES, capacitor_across_a_voltage_input
 
 import featherbond.bondgraph as fb
-
-CAP, IND, RES = 0.5, 0.2, 1.5
-
-
-def capacitor_across_a_voltage_input() -> fb.BondGraph:
-    """V -> 0 -> (C, 1 -> (L, R)): the C is in derivative causality, e_C = V(t)."""
-    g = fb.BondGraph("cv")
-    g.input("V", 0.0)
-    g.add(fb.MSe("src", input="V"))
-    g.add(fb.Zero("N"))
-    g.add(fb.C("C", CAP))
-    g.add(fb.One("S"))
-    g.add(fb.I("L", IND))
-    g.add(fb.R("R", RES))
-    g.connect("src", "N")
-    g.connect("N", "C")
-    g.connect("N", "S")
-    g.connect("S", "L")
-    g.connect("S", "R")
-    g.output("i_src", "src.f")
-    g.output("q_c", "C.q")
-    return g
 
 
 def test_capacitor_across_a_voltage_input_is_refused_unless_asked():

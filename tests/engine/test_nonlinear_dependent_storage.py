@@ -5,35 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from engine_graphs import CB, R_, A, K, chemostat
 
 import featherbond.bondgraph as fb
 from featherbond.bondgraph import examples as ex
 from featherbond.bondgraph.derivation.inverse import invert_law
-
-K, A, R_, CB = 2.0, 0.5, 1.0, 1.0
-
-
-def chemostat() -> fb.BondGraph:
-    """An Se holds the potential mu = a t of species A (e = log(k q)); a reaction r
-    carries it into a linear store B."""
-    g = fb.BondGraph("chemo")
-    g.parameter("k", K)
-    g.parameter("a", A)
-    g.add(fb.Se("mu", "a*t"))
-    g.add(fb.Zero("J"))
-    g.add(fb.C("A", law="log(k*q)"))
-    g.add(fb.One("S"))
-    g.add(fb.R("r", R_))
-    g.add(fb.C("B", CB))
-    g.connect("mu", "J")
-    g.connect("J", "A")
-    g.connect("J", "S")
-    g.connect("S", "r")
-    g.connect("S", "B")
-    g.output("qA", "A.q")
-    g.output("fA", "A.f")
-    g.output("f_source", "mu.f")
-    return g
 
 
 def test_species_held_by_a_chemostat_follows_the_inverse_law():

@@ -8,24 +8,9 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg as sl
+from engine_graphs import K0, KD, KP, M, mass_on_spring
 
 import featherbond.bondgraph as fb
-
-M, K0, KP, KD = 2.0, 1.0, 7.0, 4.0
-
-
-def mass_on_spring() -> fb.BondGraph:
-    g = fb.BondGraph("plant")
-    g.add(fb.MSe("F"))
-    g.add(fb.One("v"))
-    g.add(fb.I("m", M))
-    g.add(fb.C("k", 1.0 / K0, initial=1.0))
-    g.connect("F", "v")
-    g.connect("v", "m")
-    g.connect("v", "k")
-    g.output("x", "k.q")
-    g.output("vel", "m.f")
-    return g
 
 
 @pytest.fixture(scope="module")

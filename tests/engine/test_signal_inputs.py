@@ -7,26 +7,9 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from engine_graphs import K0, KD, KP, M, mass_on_spring
 
 import featherbond.bondgraph as fb
-
-M, K0, KP, KD = 2.0, 1.0, 7.0, 4.0  # mass, plant spring, P gain, D gain
-
-
-def mass_on_spring() -> fb.BondGraph:
-    """A mass ``M`` on a spring ``K0`` pushed by a force input ``F``; output ``x`` is the
-    spring's displacement (the mass's position), ``v`` the mass's velocity."""
-    g = fb.BondGraph("plant")
-    g.add(fb.MSe("F"))
-    g.add(fb.One("v"))
-    g.add(fb.I("m", M))
-    g.add(fb.C("k", 1.0 / K0, initial=1.0))
-    g.connect("F", "v")
-    g.connect("v", "m")
-    g.connect("v", "k")
-    g.output("x", "k.q")
-    g.output("vel", "m.f")
-    return g
 
 
 @pytest.fixture(scope="module")

@@ -27,7 +27,7 @@ import numpy as np
 
 from .compile import CompiledModel
 from .errors import DAEIndexError, InconsistentInitialError, ParameterError
-from .inputs import plan_inputs
+from .inputs import plan_inputs, segment_inputs
 from .results import SimulationResult
 from .solvers import Idas, Problem
 
@@ -194,14 +194,7 @@ def consistent_initial(model: CompiledModel, x0: Any = None, u0: Any = None,
 
 def _prepare(s: Any, plan: Any, quad_in: Any) -> _PreparedDAE:
     """Substitute the inputs (read strictly inside each segment, like the ODE path)."""
-    uexpr = plan.expr
-    seg_syms = ca.SX(0, 1)
-    if plan.breakpoints.size and s.u.numel():
-        a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
-        d = 1e-7 * (b_sym - a_sym)
-        t_in = ca.fmin(ca.fmax(s.t, a_sym + d), b_sym - d)
-        uexpr = ca.substitute(uexpr, s.t, t_in)
-        seg_syms = ca.vertcat(a_sym, b_sym)
+    uexpr, seg_syms = segment_inputs(s, plan)
     if s.u.numel():
         ode, alg = ca.substitute([s.f, s.alg], [s.u], [uexpr])
         quad = ca.substitute(quad_in, s.u, uexpr) if quad_in is not None else None

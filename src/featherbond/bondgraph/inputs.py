@@ -602,3 +602,20 @@ class _Planner:
         return InputPlan(expr, np.asarray(merged, dtype=float), self.step, reads, self.why,
                          syms, np.asarray(self.num_vals, dtype=float),
                          tuple(self.num_names), None if self.key is None else tuple(self.key))
+
+
+def segment_inputs(system: Any, plan: InputPlan) -> tuple[Any, Any]:
+    """The input vector as the solver reads it inside a segment, and the segment's
+    symbols ``(segment_a, segment_b)`` (none when the plan has no breakpoints).
+
+    Inside a segment ``[a, b]`` the inputs are read strictly inside it: at its ends they
+    take their one-sided limits, so that an implicit step ending at a jump does not see
+    the value after the jump.
+    """
+    uexpr = plan.expr
+    if not (plan.breakpoints.size and system.u.numel()):
+        return uexpr, ca.SX(0, 1)
+    a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
+    d = 1e-7 * (b_sym - a_sym)
+    t_in = ca.fmin(ca.fmax(system.t, a_sym + d), b_sym - d)
+    return ca.substitute(uexpr, system.t, t_in), ca.vertcat(a_sym, b_sym)

@@ -45,7 +45,7 @@ import numpy as np
 
 from .compile import CompiledModel
 from .errors import ParameterError
-from .inputs import SignalInput, plan_inputs
+from .inputs import SignalInput, plan_inputs, segment_inputs
 from .results import SimulationResult
 from .solvers import (
     SOLVERS,
@@ -161,17 +161,7 @@ def _run_cache(system: Any) -> OrderedDict[Any, _Prepared]:
 def _prepare(s: Any, plan: Any, atol_in: np.ndarray, quad_in: Any) -> _Prepared:
     """Substitute the inputs into the equations, add the segment parameters and scale the
     states for per-state tolerances."""
-    uexpr = plan.expr
-    seg_syms = ca.SX(0, 1)
-    if plan.breakpoints.size and s.u.numel():
-        # inside a segment [a, b] the inputs are read strictly inside it: at its ends they
-        # take their one-sided limits (an implicit step ending at a jump must not see the
-        # value after the jump)
-        a_sym, b_sym = ca.SX.sym("segment_a"), ca.SX.sym("segment_b")
-        d = 1e-7 * (b_sym - a_sym)
-        t_in = ca.fmin(ca.fmax(s.t, a_sym + d), b_sym - d)
-        uexpr = ca.substitute(uexpr, s.t, t_in)
-        seg_syms = ca.vertcat(a_sym, b_sym)
+    uexpr, seg_syms = segment_inputs(s, plan)
     if s.u.numel():
         ode = ca.substitute(s.f, s.u, uexpr)
         quad = ca.substitute(quad_in, s.u, uexpr) if quad_in is not None else None
